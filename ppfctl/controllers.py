@@ -1,0 +1,226 @@
+"""Controllers: the approximation-free controller (eq. 13-18) and passive.
+
+The approximation-free controller is static (no states): at time t it maps
+the measured plant state and the reference state to the force ``u`` through
+three funnel-transformed errors,
+
+* Step 1: :math:`e_1 = z_1 - y_1`, :math:`u_1 = -k_1\\varepsilon_1` (eq. 13-14);
+* Step 2: :math:`e_2 = z_2 - y_2 - u_1`, :math:`u_2 = -k_2\\varepsilon_2/\\theta`
+  (eq. 15-16; ``u2_form="remark4"`` drops the :math:`1/\\theta`);
+* Step 3: :math:`e_3 = x_2 - u_2`, :math:`u = -k_3\\varepsilon_3/\\theta` (eq. 17-18),
+
+with :math:`\\xi_i` the normalised error of funnel i (Remark 1) and
+:math:`\\varepsilon_i` its transformation (eq. 12).
+"""
+from __future__ import annotations
+
+import math
+from typing import Mapping
+
+import control
+import numpy as np
+
+from ._jit import jit
+from .params import ControllerParams
+from .plant import PLANT_STATES
+from .ppf import normalized_error, performance, transform
+from .reference import REFERENCE_OUTPUTS
+
+__all__ = [
+    "CONTROLLER_INPUTS", "PROPOSED_OUTPUTS", "PASSIVE_OUTPUTS",
+    "proposed_params", "pack_proposed", "proposed_output", "proposed_xi",
+    "proposed_block", "passive_output", "passive_block",
+]
+
+#: Measured signals every feedback controller receives.
+CONTROLLER_INPUTS = PLANT_STATES + REFERENCE_OUTPUTS
+PROPOSED_OUTPUTS = ("u", "u1", "u2", "e1", "e2", "e3", "xi1", "xi2", "xi3",
+                    "eps1", "eps2", "eps3")
+PASSIVE_OUTPUTS = ("u",)
+
+# packed layout: gains and options, then 8 numbers per funnel
+C_K1, C_K2, C_K3, C_THETA, C_U2_EQ16, C_EXACT, C_CLIP, C_MARGIN = range(8)
+C_PPF = 8
+_PPF_LEN = 8  # rhoU0, rhoUinf, lU, rhoL0, rhoLinf, lL, delta_L, delta_U
+
+
+def proposed_params(p: ControllerParams, theta: float,
+                    prefix: str = "controller") -> dict:
+    """Block parameters of the approximation-free controller.
+
+    Parameters
+    ----------
+    p : ControllerParams
+        Gains, funnels and readings.
+    theta : float
+        :math:`1/m_s` the controller uses (nominal mass, not necessarily the
+        plant's).
+    """
+    out = {f"{prefix}.k1": p.k1, f"{prefix}.k2": p.k2, f"{prefix}.k3": p.k3,
+           f"{prefix}.theta": theta, f"{prefix}.u2_form": p.u2_form,
+           f"{prefix}.transform": p.transform, f"{prefix}.on_breach": p.on_breach,
+           f"{prefix}.clip_margin": p.clip_margin}
+    for i, f in enumerate(p.ppfs(), start=1):
+        out[f"{prefix}.ppf{i}"] = f.upper() + f.lower() + (f.delta_L, f.delta_U)
+    return out
+
+
+def pack_proposed(params: Mapping, prefix: str = "controller") -> np.ndarray:
+    """Packed parameter vector read from a python-control ``params`` dict."""
+    g = lambda k: params[f"{prefix}.{k}"]  # noqa: E731
+    head = [g("k1"), g("k2"), g("k3"), g("theta"),
+            1.0 if g("u2_form") == "eq16" else 0.0,
+            1.0 if g("transform") == "exact" else 0.0,
+            1.0 if g("on_breach") == "clip" else 0.0,
+            g("clip_margin")]
+    for i in (1, 2, 3):
+        head.extend(g(f"ppf{i}"))
+    return np.array(head, dtype=float)
+
+
+@jit
+def _funnel_xi(t, e, p, i):
+    """Normalised error of funnel ``i`` (0-based) and its bounds."""
+    b = C_PPF + _PPF_LEN * i
+    ru = performance(t, p[b], p[b + 1], p[b + 2])
+    rl = performance(t, p[b + 3], p[b + 4], p[b + 5])
+    return normalized_error(e, ru, rl), p[b + 6], p[b + 7]
+
+
+@jit
+def _step(t, e, p, i):
+    """``(xi, eps)`` of step ``i``; clipped inside the funnel if asked to."""
+    xi, dl, du = _funnel_xi(t, e, p, i)
+    if p[C_CLIP] != 0.0:
+        m = 1.0 - p[C_MARGIN]
+        xi = min(max(xi, -dl * m), du * m)
+    return xi, transform(xi, dl, du, p[C_EXACT] != 0.0)
+
+
+@jit
+def proposed_output(t, x, u, p):
+    """Control force and intermediate signals of eq. (13)-(18).
+
+    Parameters
+    ----------
+    t : float
+        Time [s] (the funnels depend on it).
+    x : ndarray, shape (0,)
+        No states.
+    u : ndarray, shape (6,)
+        ``[x1, x2, x3, x4, y1, y2]``.
+    p : ndarray
+        Packed parameters (:func:`pack_proposed`).
+
+    Returns
+    -------
+    ndarray, shape (12,)
+        :data:`PROPOSED_OUTPUTS`; NaN from the first step whose
+        :math:`\\xi` is outside its funnel (unless clipping).
+    """
+    theta = p[C_THETA]
+    z1 = u[0] - u[2]
+    z2 = u[1] - u[3]
+    e1 = z1 - u[4]
+    xi1, eps1 = _step(t, e1, p, 0)
+    u1 = -p[C_K1] * eps1
+    e2 = z2 - u[5] - u1
+    xi2, eps2 = _step(t, e2, p, 1)
+    u2 = -p[C_K2] * eps2
+    if p[C_U2_EQ16] != 0.0:
+        u2 = u2 / theta
+    e3 = u[1] - u2
+    xi3, eps3 = _step(t, e3, p, 2)
+    force = -p[C_K3] * eps3 / theta
+    y = np.empty(12)
+    y[0] = force
+    y[1] = u1
+    y[2] = u2
+    y[3] = e1
+    y[4] = e2
+    y[5] = e3
+    y[6] = xi1
+    y[7] = xi2
+    y[8] = xi3
+    y[9] = eps1
+    y[10] = eps2
+    y[11] = eps3
+    return y
+
+
+@jit
+def proposed_xi(t, u, p):
+    """Unclipped ``(xi1, xi2, xi3)`` relative to their bounds, for breach checks.
+
+    Returns ``r_i = xi_i / delta_U`` for positive and ``xi_i / delta_L`` for
+    negative :math:`\\xi_i`, so that a breach is ``r_i >= 1``; a step after a
+    breached one is NaN.
+    """
+    z1 = u[0] - u[2]
+    z2 = u[1] - u[3]
+    r = np.empty(3)
+    xi1, dl, du = _funnel_xi(t, z1 - u[4], p, 0)
+    r[0] = xi1 / du if xi1 >= 0 else -xi1 / dl
+    u1 = -p[C_K1] * transform(xi1, dl, du, p[C_EXACT] != 0.0)
+    xi2, dl, du = _funnel_xi(t, z2 - u[5] - u1, p, 1)
+    r[1] = xi2 / du if xi2 >= 0 else -xi2 / dl
+    u2 = -p[C_K2] * transform(xi2, dl, du, p[C_EXACT] != 0.0)
+    if p[C_U2_EQ16] != 0.0:
+        u2 = u2 / p[C_THETA]
+    xi3, dl, du = _funnel_xi(t, u[1] - u2, p, 2)
+    r[2] = xi3 / du if xi3 >= 0 else -xi3 / dl
+    for i in range(3):
+        if math.isnan(r[i]):
+            r[i] = math.inf
+    return r
+
+
+def proposed_block(params: ControllerParams | None = None, theta: float = 1 / 240.0,
+                   name: str = "controller") -> control.NonlinearIOSystem:
+    """The approximation-free controller as a static :class:`control.NonlinearIOSystem`.
+
+    Parameters
+    ----------
+    params : ControllerParams, optional
+        Default: the random-road set of Sec. 4.1.
+    theta : float
+        :math:`\\theta = 1/m_s` used by eq. (16) and (18).
+    name : str
+        System name and parameter-key prefix.
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        Inputs :data:`CONTROLLER_INPUTS`, outputs :data:`PROPOSED_OUTPUTS`,
+        no states.
+
+    Examples
+    --------
+    >>> from ppfctl.controllers import proposed_block
+    >>> c = proposed_block()
+    >>> c.output(0.0, [], [0, 0, 0, 0, 0, 0])[0]      # zero error, zero force
+    np.float64(0.0)
+    """
+    params = ControllerParams() if params is None else params
+
+    def outfcn(t, x, u, prm):
+        return proposed_output(float(t), np.zeros(0), np.asarray(u, dtype=float),
+                               pack_proposed(prm, name))
+
+    return control.NonlinearIOSystem(
+        None, outfcn, inputs=CONTROLLER_INPUTS, outputs=PROPOSED_OUTPUTS, name=name, params=proposed_params(params, theta, name))
+
+
+@jit
+def passive_output(t, x, u, p):
+    """Passive suspension: no actuator force, ``u = 0``."""
+    y = np.zeros(1)
+    return y
+
+
+def passive_block(name: str = "controller") -> control.NonlinearIOSystem:
+    """The passive suspension (u = 0) as a static block with output ``u``."""
+    def outfcn(t, x, u, prm):
+        return passive_output(float(t), np.zeros(0), np.zeros(0), np.zeros(0))
+
+    return control.NonlinearIOSystem(None, outfcn, inputs=0, outputs=PASSIVE_OUTPUTS, name=name)

@@ -1,0 +1,726 @@
+"""Parameter sets of the paper, as validated frozen dataclasses.
+
+Every number of Sec. 4 of Hu et al. lives here, in one place, with the reading
+of the paper that the evidence supports (see the docs' errata page):
+
+* :class:`SuspensionParams` -- Table 1 in the corrected row-pair reading
+  (NOTES 1); :meth:`SuspensionParams.printed_table1` gives the literal, unstable
+  table.
+* :class:`BioinspiredParams` -- Table 2, with :math:`\\theta_2` derived from
+  :math:`L_1\\sin\\theta_1 = L_2\\sin\\theta_2` (NOTES 4).
+* :class:`PPF` and :class:`ControllerParams` -- eq. (13)-(18), Remark 1.
+* :class:`RandomRoad`, :class:`BumpRoad`, :class:`SineRoad`, :class:`FileRoad`
+  and :class:`Disturbance` -- eq. (56), (58), Sec. 4.3, Table 5.
+* :class:`Scenario` -- one of the paper's three test cases (Sec. 4.1-4.3), each
+  with its own controller parameters and initial state; any field can be
+  overridden by a dotted key such as ``"plant.m_s"`` or
+  ``"controller.ppf1.rho0"``.
+
+Validation happens at construction: a bad value raises :class:`ValueError`
+naming the field and the rule it breaks.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from typing import Any, Mapping
+
+import numpy as np
+
+__all__ = [
+    "SuspensionParams", "BioinspiredParams", "PPF", "ControllerParams",
+    "RandomRoad", "BumpRoad", "SineRoad", "FileRoad", "Disturbance",
+    "Scenario", "paper_scenario", "SCENARIOS", "KMH",
+]
+
+#: One km/h in m/s (eq. 56 uses V in m/s, NOTES 2).
+KMH = 1.0 / 3.6
+
+
+def _fail(owner: str, name: str, value: Any, rule: str) -> None:
+    raise ValueError(f"{owner}.{name} = {value!r} is invalid: must be {rule}")
+
+
+def _finite(owner: str, obj: Any) -> None:
+    """Every float field of `obj` must be finite (NaN and inf are rejected)."""
+    for f in dataclasses.fields(obj):
+        v = getattr(obj, f.name)
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            continue
+        if not math.isfinite(v):
+            _fail(owner, f.name, v, "a finite number")
+
+
+def _positive(owner: str, obj: Any, *names: str) -> None:
+    for n in names:
+        if not getattr(obj, n) > 0:
+            _fail(owner, n, getattr(obj, n), "> 0")
+
+
+def _nonnegative(owner: str, obj: Any, *names: str) -> None:
+    for n in names:
+        if not getattr(obj, n) >= 0:
+            _fail(owner, n, getattr(obj, n), ">= 0")
+
+
+def _choice(owner: str, obj: Any, name: str, options: tuple[str, ...]) -> None:
+    v = getattr(obj, name)
+    if v not in options:
+        _fail(owner, name, v, "one of " + ", ".join(repr(o) for o in options))
+
+
+# --------------------------------------------------------------------------
+# Plant (Table 1, eq. 55)
+# --------------------------------------------------------------------------
+@dataclass(frozen=True)
+class SuspensionParams:
+    """Quarter-car parameters, Table 1 in the row-pair reading (NOTES 1).
+
+    Parameters
+    ----------
+    m_s, m_u : float
+        Sprung and unsprung mass [kg].
+    k_s1, k_s2, k_s3 : float
+        Spring coefficients of eq. (55) [N/m, N/m^2, N/m^3].
+    c_s1, c_s2 : float
+        Damper coefficients of eq. (55) [N s/m, N s^2/m^2].
+    k_t, c_t : float
+        Tyre stiffness [N/m] and damping [N s/m], eq. (1).
+    damper : {"printed", "symmetric"}
+        ``"printed"`` uses :math:`c_{s2} z_2^2` exactly as eq. (55) prints it
+        (one-sided); ``"symmetric"`` uses :math:`c_{s2} z_2 |z_2|`.
+    g : float
+        Gravity [m/s^2] for the tyre-load ratio of eq. (4).
+    z_max : float
+        Maximum suspension stroke of eq. (5) [m] (0.1 m, Sec. 4.1).
+
+    Notes
+    -----
+    The printed Table 1 has its cells shifted (m_u in N/m, k_t in kg). With the
+    row-pair reading used here the passive suspension reproduces the passive
+    columns of Tables 3 and 5; :meth:`printed_table1` gives the literal table,
+    whose negative linear stiffness makes the passive car unstable.
+    """
+
+    m_s: float = 240.0
+    m_u: float = 23.61
+    k_s1: float = 15394.0
+    k_s2: float = -73696.0
+    k_s3: float = 3170400.0
+    k_t: float = 181818.88
+    c_s1: float = 1385.4
+    c_s2: float = 524.28
+    c_t: float = 13.8
+    damper: str = "printed"
+    g: float = 9.81
+    z_max: float = 0.1
+
+    def __post_init__(self) -> None:
+        o = "plant"
+        _finite(o, self)
+        _positive(o, self, "m_s", "m_u", "k_t", "g", "z_max")
+        _nonnegative(o, self, "c_t")
+        _choice(o, self, "damper", ("printed", "symmetric"))
+
+    @classmethod
+    def printed_table1(cls) -> "SuspensionParams":
+        """Table 1 read literally, cell by cell (unstable: k_s1 < 0).
+
+        Kept so that the misprint can be demonstrated; never a default.
+        """
+        return cls(m_s=240.0, m_u=15394.0, k_s1=-73696.0, k_s2=3170400.0,
+                   k_s3=181818.88, k_t=23.61, c_t=1385.4, c_s1=524.28,
+                   c_s2=13.8)
+
+    @property
+    def weight(self) -> float:
+        """Static load of the whole quarter car, :math:`(m_s + m_u) g` [N]."""
+        return (self.m_s + self.m_u) * self.g
+
+
+# --------------------------------------------------------------------------
+# Bioinspired reference (Table 2, eq. 6-8)
+# --------------------------------------------------------------------------
+@dataclass(frozen=True)
+class BioinspiredParams:
+    """X-shaped bioinspired reference model, Table 2 and eq. (6)-(8).
+
+    Parameters
+    ----------
+    M : float
+        Isolated mass [kg].
+    k_v, k_h : float
+        Vertical and horizontal spring stiffness [N/m].
+    L1, L2 : float
+        Rod lengths [m], ``L1 < L2``.
+    theta1 : float
+        Angle of the short rod [rad]; :attr:`theta2` follows from the geometry.
+    mu1, mu2 : float
+        Air damping [N s/m] and rotational friction coefficient.
+    n_x : float
+        Number of joints (not given by the paper; 3 is the natural reading of
+        Fig. 3, NOTES 4). It only scales the friction term.
+    """
+
+    M: float = 240.0
+    k_v: float = 250.0
+    k_h: float = 500.0
+    L1: float = 0.1
+    L2: float = 0.2
+    theta1: float = math.pi / 6
+    mu1: float = 1.0
+    mu2: float = 0.155
+    n_x: float = 3.0
+
+    def __post_init__(self) -> None:
+        o = "reference"
+        _finite(o, self)
+        _positive(o, self, "M", "L1", "L2")
+        _nonnegative(o, self, "k_v", "k_h", "mu1", "mu2", "n_x")
+        if not self.L1 < self.L2:
+            _fail(o, "L1", self.L1, f"< L2 = {self.L2}")
+        if not 0 < self.theta1 < math.pi / 2:
+            _fail(o, "theta1", self.theta1, "in (0, pi/2)")
+
+    @property
+    def theta2(self) -> float:
+        """Long-rod angle from :math:`L_1\\sin\\theta_1 = L_2\\sin\\theta_2`.
+
+        Table 2 omits it; this geometry makes :math:`h_1(0) = 0` (NOTES 4).
+        """
+        return math.asin(self.L1 * math.sin(self.theta1) / self.L2)
+
+    @property
+    def y1_domain(self) -> tuple[float, float]:
+        """Open interval of :math:`y_1` where eq. (7) is real (:math:`|v| < L_1`)."""
+        v0 = self.L1 * math.sin(self.theta1)
+        return (2.0 * (-self.L1 - v0), 2.0 * (self.L1 - v0))
+
+
+# --------------------------------------------------------------------------
+# Prescribed performance (Sec. 3.1, Remark 1) and the controller (eq. 13-18)
+# --------------------------------------------------------------------------
+@dataclass(frozen=True)
+class PPF:
+    """A prescribed performance funnel for one step of the controller.
+
+    The upper performance function is
+    :math:`\\rho_U(t) = (\\rho_0 - \\rho_\\infty) e^{-l t} + \\rho_\\infty`.
+    Without the ``lower_*`` fields the funnel is symmetric,
+    :math:`\\xi = e/\\rho` (eq. 10-12). With them it is the asymmetric funnel of
+    Remark 1, :math:`\\xi = (e - (\\rho_U - \\rho_L)/2) / ((\\rho_U + \\rho_L)/2)`.
+    The error is confined to :math:`-\\delta_L < \\xi < \\delta_U`.
+
+    Parameters
+    ----------
+    rho0, rho_inf, l : float
+        Initial value, limit and rate of the (upper) performance function;
+        ``rho0 >= rho_inf > 0`` (equality gives a constant function), ``l >= 0``.
+    delta_L, delta_U : float
+        Bounds of eq. (10)-(12), both > 0.
+    lower_rho0, lower_rho_inf, lower_l : float or None
+        Lower performance function of Remark 1; all three or none.
+    """
+
+    rho0: float
+    rho_inf: float
+    l: float
+    delta_L: float = 1.0
+    delta_U: float = 1.0
+    lower_rho0: float | None = None
+    lower_rho_inf: float | None = None
+    lower_l: float | None = None
+    owner: str = field(default="ppf", repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        o = self.owner
+        _finite(o, self)
+        _positive(o, self, "rho_inf", "delta_L", "delta_U")
+        _nonnegative(o, self, "l")
+        if not self.rho0 >= self.rho_inf:
+            _fail(o, "rho0", self.rho0, f">= rho_inf = {self.rho_inf}")
+        lower = (self.lower_rho0, self.lower_rho_inf, self.lower_l)
+        if any(v is not None for v in lower):
+            if any(v is None for v in lower):
+                _fail(o, "lower_rho0", self.lower_rho0,
+                      "given together with lower_rho_inf and lower_l")
+            for n in ("lower_rho0", "lower_rho_inf", "lower_l"):
+                v = getattr(self, n)
+                if not math.isfinite(v):
+                    _fail(o, n, v, "a finite number")
+            if not self.lower_rho_inf > 0:
+                _fail(o, "lower_rho_inf", self.lower_rho_inf, "> 0")
+            if not self.lower_l >= 0:
+                _fail(o, "lower_l", self.lower_l, ">= 0")
+            if not self.lower_rho0 >= self.lower_rho_inf:
+                _fail(o, "lower_rho0", self.lower_rho0,
+                      f">= lower_rho_inf = {self.lower_rho_inf}")
+
+    @property
+    def asymmetric(self) -> bool:
+        """True for the two-sided funnel of Remark 1."""
+        return self.lower_rho0 is not None
+
+    def lower(self) -> tuple[float, float, float]:
+        """``(rho0, rho_inf, l)`` of the lower performance function."""
+        if self.asymmetric:
+            return (self.lower_rho0, self.lower_rho_inf, self.lower_l)
+        return (self.rho0, self.rho_inf, self.l)
+
+    def upper(self) -> tuple[float, float, float]:
+        """``(rho0, rho_inf, l)`` of the upper performance function."""
+        return (self.rho0, self.rho_inf, self.l)
+
+
+@dataclass(frozen=True)
+class ControllerParams:
+    """Gains, funnels and readings of the approximation-free controller.
+
+    Parameters
+    ----------
+    k1, k2, k3 : float
+        Positive gains of eq. (14), (16) and (18).
+    ppf1, ppf2, ppf3 : PPF
+        Funnels of the three steps.
+    u2_form : {"eq16", "remark4"}
+        ``"eq16"``: :math:`u_2 = -k_2\\varepsilon_2/\\theta` as printed in
+        eq. (16); ``"remark4"``: :math:`u_2 = -k_2\\varepsilon_2` as Remark 4
+        and eq. (28) use it.
+    transform : {"eq12", "exact"}
+        ``"eq12"``: :math:`\\varepsilon = \\ln((\\delta_L+\\xi)/(\\delta_U-\\xi))`
+        as printed; ``"exact"``: the true inverse of eq. (11), which is half of
+        it.
+    m_s_nominal : float or None
+        Sprung mass the controller believes, :math:`\\theta = 1/m_s`; ``None``
+        means the plant's own mass (no uncertainty). Set it to study mass
+        uncertainty (Fig. 6: the controllers stay at 240 kg).
+    on_breach : {"stop", "clip"}
+        What to do when a :math:`\\xi_i` leaves its funnel: stop the run and
+        report it, or clip :math:`\\xi_i` just inside the bound and flag the run.
+    clip_margin : float
+        Relative margin used by ``"clip"``: :math:`\\xi` is held within
+        :math:`(1 - \\text{margin})` of the bound.
+    """
+
+    k1: float = 0.01
+    k2: float = 0.083
+    k3: float = 0.834
+    ppf1: PPF = PPF(0.001, 0.0001, 17.0, owner="controller.ppf1")
+    ppf2: PPF = PPF(0.55, 0.1, 15.0, owner="controller.ppf2")
+    ppf3: PPF = PPF(1.1, 0.95, 12.0, owner="controller.ppf3")
+    u2_form: str = "eq16"
+    transform: str = "eq12"
+    m_s_nominal: float | None = None
+    on_breach: str = "stop"
+    clip_margin: float = 1e-6
+
+    def __post_init__(self) -> None:
+        o = "controller"
+        _finite(o, self)
+        _positive(o, self, "k1", "k2", "k3", "clip_margin")
+        if self.clip_margin >= 1:
+            _fail(o, "clip_margin", self.clip_margin, "< 1")
+        _choice(o, self, "u2_form", ("eq16", "remark4"))
+        _choice(o, self, "transform", ("eq12", "exact"))
+        _choice(o, self, "on_breach", ("stop", "clip"))
+        if self.m_s_nominal is not None and not (
+                math.isfinite(self.m_s_nominal) and self.m_s_nominal > 0):
+            _fail(o, "m_s_nominal", self.m_s_nominal, "a finite number > 0 or None")
+        for i in (1, 2, 3):
+            p = getattr(self, f"ppf{i}")
+            if not isinstance(p, PPF):
+                _fail(o, f"ppf{i}", p, "a PPF")
+
+    def ppfs(self) -> tuple[PPF, PPF, PPF]:
+        """The three funnels in step order."""
+        return (self.ppf1, self.ppf2, self.ppf3)
+
+
+# --------------------------------------------------------------------------
+# Roads and the disturbance
+# --------------------------------------------------------------------------
+@dataclass(frozen=True)
+class RandomRoad:
+    """Filtered white-noise road of eq. (56).
+
+    :math:`\\dot z_r = -2\\pi n_z V z_r + 2\\pi n_0\\sqrt{G_z(n_0) V}\\,\\omega(t)`
+    with V in m/s.
+
+    Parameters
+    ----------
+    speed_kmh : float
+        Vehicle speed [km/h].
+    n_z, n0, G_z_n0 : float
+        Cut-off and reference spatial frequencies [1/m] and the road roughness
+        :math:`G_z(n_0)` [m^3] of eq. (56).
+    hold_time : float
+        Each sample of :math:`\\omega` is held this long [s]; the paper's
+        numbers follow unit-variance samples held 0.01 s (NOTES 2).
+    noise : {"held", "white"}
+        ``"held"``: unit-variance samples (the paper's MATLAB ``randn``
+        convention); ``"white"``: samples of variance ``1/hold_time``, the
+        discretisation of unit-PSD white noise.
+    seed : int
+        Seed of the noise sequence; the same seed gives the same road at every
+        speed (as the paper's tables evidently did).
+    """
+
+    speed_kmh: float = 100.0
+    n_z: float = 1e-4
+    n0: float = 0.1
+    G_z_n0: float = 256e-6
+    hold_time: float = 0.01
+    noise: str = "held"
+    seed: int = 0
+
+    kind = "random"
+
+    def __post_init__(self) -> None:
+        o = "road"
+        _finite(o, self)
+        _positive(o, self, "speed_kmh", "n0", "G_z_n0", "hold_time")
+        _nonnegative(o, self, "n_z")
+        _choice(o, self, "noise", ("held", "white"))
+        if isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer)) \
+                or self.seed < 0:
+            _fail(o, "seed", self.seed, "an integer >= 0")
+
+    @property
+    def speed(self) -> float:
+        """Speed in m/s."""
+        return self.speed_kmh * KMH
+
+
+@dataclass(frozen=True)
+class BumpRoad:
+    """Single bump of eq. (58).
+
+    :math:`z_r = \\frac{\\alpha}{4}(1 - \\cos(2\\pi V t / l))` for
+    :math:`0 \\le t \\le l/V`, zero after. ``amplitude_divisor`` is the 4 of
+    eq. (58) as printed (many papers use 2, which makes ``height`` the peak).
+    """
+
+    speed_kmh: float = 40.0
+    height: float = 0.1
+    length: float = 5.0
+    amplitude_divisor: float = 4.0
+
+    kind = "bump"
+
+    def __post_init__(self) -> None:
+        o = "road"
+        _finite(o, self)
+        _positive(o, self, "speed_kmh", "length", "amplitude_divisor")
+
+    @property
+    def speed(self) -> float:
+        """Speed in m/s."""
+        return self.speed_kmh * KMH
+
+
+@dataclass(frozen=True)
+class SineRoad:
+    """Sinusoidal road of Sec. 4.3, :math:`z_r = A\\sin(2\\pi f t)`."""
+
+    amplitude: float = 0.025
+    frequency: float = 1.0
+    speed_kmh: float = 40.0
+
+    kind = "sine"
+
+    def __post_init__(self) -> None:
+        o = "road"
+        _finite(o, self)
+        _positive(o, self, "frequency", "speed_kmh")
+
+
+@dataclass(frozen=True, eq=False)
+class FileRoad:
+    """A measured road profile in time, :math:`z_r(t)` and :math:`\\dot z_r(t)`.
+
+    Build it with :func:`ppfctl.roads.read_road_csv` or from arrays. Between
+    samples the profile is interpolated linearly; ``zr_dot`` defaults to the
+    finite-difference gradient of ``zr``. Beyond the last sample the road holds
+    its last value.
+    """
+
+    t: np.ndarray
+    zr: np.ndarray
+    zr_dot: np.ndarray | None = None
+    speed_kmh: float = 0.0
+    source: str = "<arrays>"
+
+    kind = "file"
+
+    def __post_init__(self) -> None:
+        o = "road"
+        t = np.asarray(self.t, dtype=float)
+        zr = np.asarray(self.zr, dtype=float)
+        if t.ndim != 1 or zr.ndim != 1 or t.shape != zr.shape:
+            _fail(o, "zr", f"shape {zr.shape}", f"1-D with the shape of t {t.shape}")
+        if t.size < 2:
+            _fail(o, "t", f"{t.size} rows", ">= 2 rows")
+        for name, arr in (("t", t), ("zr", zr)):
+            bad = np.flatnonzero(~np.isfinite(arr))
+            if bad.size:
+                _fail(o, name, f"{arr[bad[0]]} at row {bad[0]}", "finite")
+        dec = np.flatnonzero(np.diff(t) <= 0)
+        if dec.size:
+            _fail(o, "t", f"t[{dec[0] + 1}] = {t[dec[0] + 1]} after {t[dec[0]]}",
+                  "strictly increasing")
+        if self.zr_dot is None:
+            zd = np.gradient(zr, t)
+        else:
+            zd = np.asarray(self.zr_dot, dtype=float)
+            if zd.shape != t.shape:
+                _fail(o, "zr_dot", f"shape {zd.shape}", f"the shape of t {t.shape}")
+            bad = np.flatnonzero(~np.isfinite(zd))
+            if bad.size:
+                _fail(o, "zr_dot", f"{zd[bad[0]]} at row {bad[0]}", "finite")
+        object.__setattr__(self, "t", t)
+        object.__setattr__(self, "zr", zr)
+        object.__setattr__(self, "zr_dot", zd)
+
+
+@dataclass(frozen=True)
+class Disturbance:
+    """Sprung-mass disturbance of Table 5: :math:`w = a_1\\sin 2\\pi f_1 t + a_2\\sin 2\\pi f_2 t`.
+
+    The paper's :math:`w = \\sin 3\\pi t + 0.2\\sin 30\\pi t` is read as an
+    acceleration [m/s^2] of the sprung mass, i.e. a force :math:`m_s w`
+    (``kind="acceleration"``, NOTES 3); ``kind="force"`` applies it as a force
+    in newtons, which leaves the passive RMS unchanged to three digits.
+    """
+
+    enabled: bool = False
+    a1: float = 1.0
+    f1: float = 1.5
+    a2: float = 0.2
+    f2: float = 15.0
+    kind: str = "acceleration"
+
+    def __post_init__(self) -> None:
+        o = "disturbance"
+        _finite(o, self)
+        _nonnegative(o, self, "f1", "f2")
+        _choice(o, self, "kind", ("acceleration", "force"))
+        if not isinstance(self.enabled, (bool, np.bool_)):
+            _fail(o, "enabled", self.enabled, "True or False")
+
+
+Road = RandomRoad | BumpRoad | SineRoad | FileRoad
+
+
+# --------------------------------------------------------------------------
+# Scenarios (Sec. 4.1-4.3)
+# --------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Scenario:
+    """A complete test case: plant, reference, controller, road and start.
+
+    Use :func:`paper_scenario` for the paper's three cases and
+    :meth:`with_overrides` to change any field by a dotted key.
+
+    Parameters
+    ----------
+    name : str
+        ``"random"``, ``"bump"``, ``"sine"`` or ``"file"`` for the paper's
+        presets; free text otherwise.
+    plant, reference, controller, road, disturbance
+        The parameter sets.
+    x0 : tuple of 4 floats
+        Plant initial state :math:`[z_s, \\dot z_s, z_u, \\dot z_u]`.
+    y0 : tuple of 2 floats
+        Reference initial state :math:`[y_1, y_2]`.
+    duration : float
+        Simulated time [s].
+    """
+
+    name: str
+    plant: SuspensionParams = SuspensionParams()
+    reference: BioinspiredParams = BioinspiredParams()
+    controller: ControllerParams = ControllerParams()
+    road: Road = RandomRoad()
+    disturbance: Disturbance = Disturbance()
+    x0: tuple = (0.0, 0.0, 0.0, 0.0)
+    y0: tuple = (0.0, 0.0)
+    duration: float = 50.0
+
+    def __post_init__(self) -> None:
+        o = "scenario"
+        for name, n in (("x0", 4), ("y0", 2)):
+            v = np.asarray(getattr(self, name), dtype=float)
+            if v.shape != (n,):
+                _fail(o, name, getattr(self, name), f"{n} numbers")
+            if not np.all(np.isfinite(v)):
+                _fail(o, name, getattr(self, name), "finite")
+            object.__setattr__(self, name, tuple(float(a) for a in v))
+        if not (math.isfinite(self.duration) and self.duration > 0):
+            _fail(o, "duration", self.duration, "a finite number > 0")
+        lo, hi = self.reference.y1_domain
+        if not lo < self.y0[0] < hi:
+            _fail(o, "y0", self.y0, f"y1 inside the reference domain ({lo:.4g}, {hi:.4g})")
+
+    @property
+    def theta_nominal(self) -> float:
+        """:math:`\\theta = 1/m_s` the controller uses."""
+        m = self.controller.m_s_nominal
+        return 1.0 / (self.plant.m_s if m is None else m)
+
+    def with_overrides(self, overrides: Mapping[str, Any]) -> "Scenario":
+        """Return a copy with fields replaced by dotted keys.
+
+        Parameters
+        ----------
+        overrides : mapping
+            ``{"plant.m_s": 250, "controller.ppf1.rho0": 2e-3, "road.n_z": 1e-3,
+            "duration": 10, "x0": (0.06, 0, 0, 0)}``. String values (as typed on
+            the command line) are converted to the field's type.
+
+        Raises
+        ------
+        ValueError
+            For an unknown key (the message lists the valid ones) or a value
+            that breaks a field's rule.
+
+        Examples
+        --------
+        >>> from ppfctl.params import paper_scenario
+        >>> paper_scenario("random").with_overrides({"plant.m_s": "250"}).plant.m_s
+        250.0
+        """
+        valid = self.keys()
+        out = self
+        for key, value in overrides.items():
+            if key not in valid:
+                raise ValueError(f"unknown parameter {key!r}; valid keys: "
+                                 + ", ".join(valid))
+            out = _replace_path(out, key.split("."), value, key)
+        return out
+
+    def keys(self) -> list[str]:
+        """All dotted keys that :meth:`with_overrides` accepts."""
+        return _keys(self, "")
+
+
+def _keys(obj: Any, prefix: str) -> list[str]:
+    out = []
+    for f in dataclasses.fields(obj):
+        if f.name == "owner" or (isinstance(obj, Scenario) and f.name == "name"):
+            continue
+        if isinstance(obj, FileRoad) and f.name != "speed_kmh":
+            continue  # arrays come from a file, not from a command line
+        v = getattr(obj, f.name)
+        if dataclasses.is_dataclass(v):
+            out.extend(_keys(v, prefix + f.name + "."))
+        else:
+            out.append(prefix + f.name)
+    return out
+
+
+def _convert(value: Any, current: Any, key: str) -> Any:
+    """Convert a command-line string to the type of the current value."""
+    if not isinstance(value, str) or isinstance(current, str):
+        return value
+    text = value.strip()
+    try:
+        if isinstance(current, (bool, np.bool_)):
+            low = text.lower()
+            if low in ("1", "true", "yes", "on"):
+                return True
+            if low in ("0", "false", "no", "off"):
+                return False
+            raise ValueError
+        if isinstance(current, tuple):
+            return tuple(float(v) for v in text.split(","))
+        if isinstance(current, (int, np.integer)):
+            return int(text)
+        if current is None and text.lower() == "none":
+            return None
+        return float(text)
+    except ValueError:
+        kind = "float" if current is None else type(current).__name__
+        raise ValueError(f"{key} = {value!r} is invalid: must be of type "
+                         f"{kind}") from None
+
+
+def _replace_path(obj: Any, path: list[str], value: Any, key: str) -> Any:
+    head = path[0]
+    current = getattr(obj, head)
+    if len(path) == 1:
+        new = _convert(value, current, key)
+    else:
+        new = _replace_path(current, path[1:], value, key)
+    return dataclasses.replace(obj, **{head: new})
+
+
+# --------------------------------------------------------------------------
+# The paper's presets
+# --------------------------------------------------------------------------
+def _ppf(i: int, *args: float, **kw: float) -> PPF:
+    return PPF(*args, owner=f"controller.ppf{i}", **kw)
+
+
+def _bump_sine_controller(l1: float) -> ControllerParams:
+    """Sec. 4.2/4.3 controller; only the rate of rho_U1 differs (8 vs 7)."""
+    return ControllerParams(
+        k1=3.0, k2=0.033, k3=4.167,
+        ppf1=_ppf(1, 0.1, 0.0001, l1, lower_rho0=0.0001, lower_rho_inf=0.0001,
+                  lower_l=0.0),
+        ppf2=_ppf(2, 1.0, 0.01, 5.0),
+        ppf3=_ppf(3, 12.5, 0.5, 1.0),
+    )
+
+
+#: Names of the paper's scenarios.
+SCENARIOS = ("random", "bump", "sine")
+
+
+def paper_scenario(name: str = "random", speed_kmh: float | None = None,
+                   **fields: Any) -> Scenario:
+    """One of the paper's test cases, exactly as Sec. 4 gives it.
+
+    Parameters
+    ----------
+    name : {"random", "bump", "sine"}
+        Sec. 4.1 (random road, 50 s, zero initial state, controller of Sec. 4.1),
+        Sec. 4.2 (bump at 40 km/h, :math:`x(0) = [0.06, 0, 0, 0]`) or Sec. 4.3
+        (sine road, same start).
+    speed_kmh : float, optional
+        Road speed; default 100 km/h (random) or 40 km/h (bump).
+    **fields
+        Other :class:`Scenario` fields to set (``disturbance=...``, ...).
+
+    Returns
+    -------
+    Scenario
+
+    Notes
+    -----
+    The paper gives no horizon for the bump and sine cases; 10 s is used, long
+    enough for every funnel to reach its limit (the slowest, rho_3, has l = 1).
+
+    Examples
+    --------
+    >>> from ppfctl.params import paper_scenario
+    >>> scn = paper_scenario("bump")
+    >>> scn.x0, scn.controller.k1, scn.road.speed_kmh
+    ((0.06, 0.0, 0.0, 0.0), 3.0, 40.0)
+    """
+    if name == "random":
+        road = RandomRoad(speed_kmh=100.0 if speed_kmh is None else speed_kmh)
+        base = Scenario("random", road=road, controller=ControllerParams(),
+                        duration=50.0)
+    elif name == "bump":
+        road = BumpRoad(speed_kmh=40.0 if speed_kmh is None else speed_kmh)
+        base = Scenario("bump", road=road, controller=_bump_sine_controller(8.0),
+                        x0=(0.06, 0.0, 0.0, 0.0), duration=10.0)
+    elif name == "sine":
+        road = SineRoad() if speed_kmh is None else SineRoad(speed_kmh=speed_kmh)
+        base = Scenario("sine", road=road, controller=_bump_sine_controller(7.0),
+                        x0=(0.06, 0.0, 0.0, 0.0), duration=10.0)
+    else:
+        raise ValueError(f"scenario = {name!r} is invalid: must be one of "
+                         + ", ".join(repr(s) for s in SCENARIOS))
+    return dataclasses.replace(base, **fields) if fields else base

@@ -1,0 +1,125 @@
+"""X-shaped bioinspired reference model, eq. (6)-(8) and Table 2.
+
+:math:`M\\ddot y_r + h_1(y_r) + k_v y_r + \\mu_1\\dot y_r + \\mu_2 n_x h_2(y_r)\\dot y_r
+= -M\\ddot z_u` with states :math:`y = [y_1, y_2] = [y_r, \\dot y_r]`, driven by
+the base acceleration ``a_base`` (the unsprung-mass acceleration
+:math:`\\ddot z_u` in the paper).
+
+Eq. (7) is real only while :math:`|v(y_1)| < L_1`; outside that interval the
+functions return NaN and the engines report the reference leaving its domain.
+"""
+from __future__ import annotations
+
+import math
+from typing import Mapping
+
+import control
+import numpy as np
+
+from ._jit import jit
+from .params import BioinspiredParams
+
+__all__ = [
+    "REFERENCE_STATES", "REFERENCE_INPUTS", "REFERENCE_OUTPUTS",
+    "reference_params", "pack_reference", "reference_forces",
+    "reference_update", "reference_output", "reference_block",
+]
+
+REFERENCE_STATES = ("y1", "y2")
+REFERENCE_INPUTS = ("a_base",)
+REFERENCE_OUTPUTS = ("y1", "y2")
+
+_FIELDS = ("M", "k_v", "k_h", "L1", "L2", "theta1", "theta2", "mu1", "mu2", "n_x")
+R_M, R_KV, R_KH, R_L1, R_L2, R_TH1, R_TH2, R_MU1, R_MU2, R_NX = range(10)
+
+
+def reference_params(p: BioinspiredParams, prefix: str = "reference") -> dict:
+    """Block parameters of `p` (with the derived :math:`\\theta_2`)."""
+    return {f"{prefix}.{f}": getattr(p, f) for f in _FIELDS}
+
+
+def pack_reference(params: Mapping, prefix: str = "reference") -> np.ndarray:
+    """Packed parameter vector read from a python-control ``params`` dict."""
+    return np.array([params[f"{prefix}.{f}"] for f in _FIELDS], dtype=float)
+
+
+@jit
+def reference_forces(y1, y2, p):
+    """``(f, g, h1, h2)`` of eq. (7)-(8): :math:`f = h_1 + k_v y_1`, :math:`g = \\mu_1 y_2 + \\mu_2 n_x h_2 y_2`.
+
+    :math:`v = L_1\\sin\\theta_1 + y_1/2`, :math:`\\sigma_i = \\sqrt{L_i^2 - v^2}`,
+    :math:`h_1 = \\tfrac{k_h}{2}(L_1\\cos\\theta_1 + L_2\\cos\\theta_2 - \\sigma_1 - \\sigma_2)(v/\\sigma_1 + v/\\sigma_2)`,
+    :math:`h_2 = 1/(2\\sigma_1) + 1/(2\\sigma_2)`. NaN outside :math:`|v| < L_1`.
+    """
+    L1 = p[R_L1]
+    L2 = p[R_L2]
+    v = L1 * math.sin(p[R_TH1]) + 0.5 * y1
+    if not abs(v) < L1:
+        return math.nan, math.nan, math.nan, math.nan
+    s1 = math.sqrt(L1 * L1 - v * v)
+    s2 = math.sqrt(L2 * L2 - v * v)
+    h1 = 0.5 * p[R_KH] * (L1 * math.cos(p[R_TH1]) + L2 * math.cos(p[R_TH2]) - s1 - s2) \
+        * (v / s1 + v / s2)
+    h2 = 0.5 / s1 + 0.5 / s2
+    f = h1 + p[R_KV] * y1
+    g = p[R_MU1] * y2 + p[R_MU2] * p[R_NX] * h2 * y2
+    return f, g, h1, h2
+
+
+@jit
+def reference_update(t, y, u, p):
+    """State derivative of eq. (8); ``u = [a_base]``."""
+    f, g, h1, h2 = reference_forces(y[0], y[1], p)
+    dy = np.empty(2)
+    dy[0] = y[1]
+    dy[1] = -(f + g) / p[R_M] - u[0]
+    return dy
+
+
+@jit
+def reference_output(t, y, u, p):
+    """Outputs ``[y1, y2]``."""
+    out = np.empty(2)
+    out[0] = y[0]
+    out[1] = y[1]
+    return out
+
+
+def reference_block(params: BioinspiredParams | None = None,
+                    name: str = "reference") -> control.NonlinearIOSystem:
+    """The bioinspired reference model as a :class:`control.NonlinearIOSystem`.
+
+    Parameters
+    ----------
+    params : BioinspiredParams, optional
+        Default: Table 2 with :math:`\\theta_2 = \\arcsin(0.25)` and ``n_x = 3``.
+    name : str
+        System name and parameter-key prefix.
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        Input ``a_base``, states and outputs ``y1, y2``.
+
+    Examples
+    --------
+    >>> import control, numpy as np
+    >>> from ppfctl.reference import reference_block
+    >>> lin = control.linearize(reference_block(), [0, 0], [0])
+    >>> f_hz = np.sqrt(-lin.A[1, 0]) / (2 * np.pi)
+    >>> round(float(f_hz), 2)
+    0.19
+    """
+    params = BioinspiredParams() if params is None else params
+
+    def updfcn(t, x, u, prm):
+        return reference_update(float(t), np.asarray(x, dtype=float),
+                                np.asarray(u, dtype=float), pack_reference(prm, name))
+
+    def outfcn(t, x, u, prm):
+        return reference_output(float(t), np.asarray(x, dtype=float),
+                                np.asarray(u, dtype=float), pack_reference(prm, name))
+
+    return control.NonlinearIOSystem(
+        updfcn, outfcn, inputs=REFERENCE_INPUTS, outputs=REFERENCE_OUTPUTS,
+        states=REFERENCE_STATES, name=name, params=reference_params(params, name))

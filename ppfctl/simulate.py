@@ -1,0 +1,424 @@
+"""Simulation of the closed loop: :func:`simulate` and :class:`SimulationResult`.
+
+Two engines run the same block functions:
+
+``engine="default"``
+    The closed loop composed from the block functions
+    (:mod:`ppfctl.integrators`), compiled with numba, integrated interval by
+    interval between output instants and the hold instants of the road noise,
+    with an L-stable Rosenbrock method for the stiff PPF loops
+    (``method="auto"``).
+``engine="control"``
+    :func:`control.input_output_response` on :func:`ppfctl.closed_loop`, i.e.
+    python-control's own path through the interconnected system, with SciPy's
+    ``solve_ivp``. The road noise reaches it through the ``noise`` block, held
+    exactly; python-control interpolates nothing.
+"""
+from __future__ import annotations
+
+import math
+import time
+from typing import Any, Mapping
+
+import control
+import numpy as np
+
+from . import integrators as _ig
+from .closedloop import closed_loop, loop_params, output_labels, state_labels
+from .controllers import pack_proposed
+from .metrics import METRIC_NAMES, run_metrics
+from .params import (BumpRoad, FileRoad, RandomRoad, Scenario, paper_scenario)
+from .plant import pack_plant
+from .reference import pack_reference
+
+__all__ = ["SimulationResult", "simulate", "ENGINES", "resolve_scenario"]
+
+ENGINES = ("default", "control")
+_METHODS = ("auto",) + tuple(_ig.METHODS)
+
+
+class SimulationResult(control.TimeResponseData):
+    """Time response of one closed-loop run, with its metrics and status.
+
+    A :class:`control.TimeResponseData` (``time``, ``outputs``, ``states``,
+    ``output_labels``, ``state_labels``, ``success``, ``message``) with:
+
+    Attributes
+    ----------
+    metrics : dict
+        :func:`ppfctl.metrics.run_metrics` over the simulated span, plus
+        ``wall_time_s``.
+    completed : bool
+        The run reached the requested duration (SciPy's ``success``).
+    funnel_breach : dict or None
+        ``{"signal": "xi3", "time": 12.3}`` for the first time a normalised
+        error left its funnel (or ``{"signal": "y1", ...}`` when the reference
+        left the domain of eq. 7); ``None`` if it never happened.
+    clipped : bool
+        The controller clipped :math:`\\xi` after a breach (``on_breach="clip"``).
+    worst_funnel_ratio : float
+        Largest :math:`|\\xi_i|/\\delta_i` over the run (1 is the funnel wall).
+    scenario : Scenario
+        What was simulated.
+    controller, engine, method : str
+        How.
+    stats : dict
+        Accepted/rejected steps and right-hand-side evaluations.
+
+    Examples
+    --------
+    >>> import ppfctl
+    >>> r = ppfctl.simulate("random", "passive", duration=1.0)
+    >>> r.completed, r["zs_ddot"].shape
+    (True, (1001,))
+    """
+
+    def __init__(self, time_, outputs, states, *, output_labels, state_labels,
+                 scenario, controller, engine, method, completed, message,
+                 funnel_breach, clipped, worst_funnel_ratio, wall_time_s, stats,
+                 sysname="closed_loop"):
+        super().__init__(time_, outputs, states, None, issiso=False,
+                         output_labels=list(output_labels),
+                         state_labels=list(state_labels), title=f"{controller} on "
+                         f"{scenario.name} road", sysname=sysname, success=completed,
+                         message=message, return_x=True)
+        self.scenario = scenario
+        self.controller = controller
+        self.engine = engine
+        self.method = method
+        self.completed = bool(completed)
+        self.funnel_breach = funnel_breach
+        self.clipped = bool(clipped)
+        self.worst_funnel_ratio = float(worst_funnel_ratio)
+        self.stats = stats
+        self.metrics = self._metrics(wall_time_s)
+
+    def __getitem__(self, label: str) -> np.ndarray:
+        """A signal by name: an output (``"zs_ddot"``) or a state (``"zr"``)."""
+        if label in self.output_labels:
+            return self.outputs[self.output_labels.index(label)]
+        if label in self.state_labels:
+            return self.states[self.state_labels.index(label)]
+        raise KeyError(f"no signal {label!r}; outputs: {', '.join(self.output_labels)}")
+
+    @property
+    def t_end(self) -> float:
+        """Last simulated instant [s]."""
+        return float(self.time[-1]) if self.time.size else 0.0
+
+    def _metrics(self, wall_time_s: float) -> dict:
+        if self.time.size:
+            m = run_metrics(self.time, self["zs_ddot"], self["z1"],
+                            self["tyre_load_ratio"], self["u"])
+        else:  # nothing was simulated (the initial state is outside a funnel)
+            m = dict.fromkeys(METRIC_NAMES)
+        m["wall_time_s"] = float(wall_time_s)
+        return m
+
+    def summary(self) -> dict:
+        """The JSON-ready record of ``ppfctl simulate --json``."""
+        out = {k: self.metrics[k] for k in METRIC_NAMES}
+        out.update(completed=self.completed, t_end=self.t_end,
+                   funnel_breach=self.funnel_breach, clipped=self.clipped,
+                   message=self.message, wall_time_s=self.metrics["wall_time_s"])
+        return out
+
+
+def resolve_scenario(scenario: Scenario | str = "random", *,
+                     speed_kmh: float | None = None, duration: float | None = None,
+                     seed: int | None = None, x0=None, disturbance: bool | None = None,
+                     overrides: Mapping[str, Any] | None = None) -> Scenario:
+    """A :class:`Scenario` from a name or object plus the common overrides.
+
+    Explicit arguments are applied first, then `overrides` (dotted keys).
+    """
+    if isinstance(scenario, str):
+        scn = paper_scenario(scenario, speed_kmh=speed_kmh)
+    elif isinstance(scenario, Scenario):
+        scn = scenario
+        if speed_kmh is not None:
+            scn = scn.with_overrides({"road.speed_kmh": speed_kmh})
+    else:
+        raise TypeError(f"scenario = {scenario!r} is invalid: must be a Scenario or "
+                        "a name")
+    extra: dict = {}
+    if duration is not None:
+        extra["duration"] = duration
+    if seed is not None:
+        if not isinstance(scn.road, RandomRoad):
+            raise ValueError(f"seed = {seed!r} is invalid: only a random road takes a "
+                             f"seed (road is {scn.road.kind!r})")
+        extra["road.seed"] = seed
+    if x0 is not None:
+        extra["x0"] = tuple(x0)
+    if disturbance is not None:
+        extra["disturbance.enabled"] = bool(disturbance)
+    scn = scn.with_overrides(extra)
+    if overrides:
+        scn = scn.with_overrides(overrides)
+    return scn
+
+
+def _grid(scn: Scenario, output_dt: float):
+    """Output instants, integration stops, their held noise values, record flags."""
+    T = scn.duration
+    n = int(math.floor(T / output_dt + 1e-9))
+    t_out = np.arange(n + 1) * output_dt
+    if T - t_out[-1] > 1e-12 * max(1.0, T):
+        t_out = np.append(t_out, T)
+    road = scn.road
+    breaks = np.zeros(0)
+    if isinstance(road, RandomRoad):
+        nh = int(math.floor(T / road.hold_time + 1e-9))
+        breaks = np.arange(1, nh + 1) * road.hold_time
+    elif isinstance(road, BumpRoad):
+        breaks = np.array([road.length / road.speed])
+    elif isinstance(road, FileRoad):
+        breaks = road.t
+    breaks = breaks[(breaks > 0) & (breaks < T)]
+    allt = np.concatenate((t_out, breaks))
+    order = np.argsort(allt, kind="stable")
+    allt = allt[order]
+    is_out = np.concatenate((np.ones(t_out.size, bool), np.zeros(breaks.size, bool)))[order]
+    # merge instants closer than round-off; an output instant wins
+    keep = np.ones(allt.size, bool)
+    tol = 1e-11 * max(1.0, T)
+    for i in range(1, allt.size):
+        if allt[i] - allt[i - 1] <= tol:
+            if is_out[i]:
+                is_out[i - 1] = True
+            keep[i] = False
+    stops, record = allt[keep], is_out[keep]
+    # held noise value on each interval
+    if isinstance(road, RandomRoad):
+        params = loop_params("passive", scn)
+        omega = params["noise.p"][1:]
+        mid = 0.5 * (stops[:-1] + stops[1:])
+        seg = omega[np.minimum((mid / road.hold_time).astype(int), omega.size - 1)]
+    else:
+        seg = np.zeros(stops.size - 1)
+    return t_out, stops, np.ascontiguousarray(seg, dtype=float), record
+
+
+def _packed(controller: str, scn: Scenario):
+    params = loop_params(controller, scn)
+    pp = pack_plant(params)
+    pr = pack_reference(params)
+    pc = pack_proposed(params) if controller == "proposed" else np.zeros(1)
+    pw = np.asarray(params["road.p"], dtype=float)
+    pd = np.asarray(params["disturbance.p"], dtype=float)
+    kinds = np.array([_ig.ROAD_KINDS[scn.road.kind], _ig.CONTROLLER_KINDS[controller]],
+                     dtype=np.int64)
+    return kinds, pp, pr, pc, pw, pd
+
+
+def _validate(controller, engine, method, rtol, atol, output_dt, h, h_max, max_steps):
+    from .closedloop import CONTROLLERS
+    if controller not in CONTROLLERS:
+        raise ValueError(f"controller = {controller!r} is invalid: must be one of "
+                         + ", ".join(repr(c) for c in CONTROLLERS))
+    if engine not in ENGINES:
+        raise ValueError(f"engine = {engine!r} is invalid: must be one of "
+                         + ", ".join(repr(e) for e in ENGINES))
+    if method not in _METHODS:
+        raise ValueError(f"method = {method!r} is invalid: must be one of "
+                         + ", ".join(repr(m) for m in _METHODS))
+    for name, v in (("rtol", rtol), ("atol", atol), ("output_dt", output_dt)):
+        if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+            raise ValueError(f"{name} = {v!r} is invalid: must be a finite number > 0")
+    for name, v in (("h", h), ("h_max", h_max)):
+        if v is not None and not (math.isfinite(v) and v > 0):
+            raise ValueError(f"{name} = {v!r} is invalid: must be a finite number > 0")
+    if method in ("rk4", "euler") and h is None:
+        raise ValueError(f"h = None is invalid for method = {method!r}: a fixed-step "
+                         "method needs a step size")
+    if not (isinstance(max_steps, (int, np.integer)) and max_steps > 0):
+        raise ValueError(f"max_steps = {max_steps!r} is invalid: must be an integer > 0")
+
+
+def _stop_report(status, t_event, step_index, worst, scn, X_last, clip):
+    """Turn the integrator's status into (completed, message, funnel_breach)."""
+    if status == _ig.OK:
+        return True, "reached the end of the horizon", None
+    if status == _ig.MAX_STEPS:
+        return False, f"stopped at t = {t_event:.6g} s: max_steps reached", None
+    # a failing step with a funnel at (or within 0.1 % of) its wall is a breach
+    if status == _ig.BREACH or (step_index > 0 and worst >= 0.999 and not clip):
+        sig = f"xi{step_index}"
+        breach = {"signal": sig, "time": float(t_event)}
+        if X_last is None:
+            return False, (f"initial condition violates Theorem 1: {sig}(0) is outside "
+                           "(-delta_L, delta_U), nothing simulated"), breach
+        return False, (f"funnel breach: {sig} left (-delta_L, delta_U) at "
+                       f"t = {t_event:.6g} s"), breach
+    lo, hi = scn.reference.y1_domain
+    y1 = float(X_last[4]) if X_last is not None else math.nan
+    if not lo < y1 < hi or min(y1 - lo, hi - y1) < 1e-3 * (hi - lo):
+        return False, (f"reference left the domain of eq. (7): y1 = {y1:.6g} at "
+                       f"t = {t_event:.6g} s, domain ({lo:.4g}, {hi:.4g})"), \
+            {"signal": "y1", "time": float(t_event)}
+    what = "step size underflow" if status == _ig.STEP_UNDERFLOW else "non-finite state"
+    extra = (f"; xi{step_index} at {worst:.4f} of its bound" if step_index else "")
+    return False, f"integration failed at t = {t_event:.6g} s: {what}{extra}", None
+
+
+def simulate(scenario: Scenario | str = "random", controller: str = "proposed", *,
+             speed_kmh: float | None = None, duration: float | None = None,
+             seed: int | None = None, x0=None, disturbance: bool | None = None,
+             overrides: Mapping[str, Any] | None = None, engine: str = "default",
+             method: str = "auto", rtol: float = 1e-6, atol: float = 1e-9,
+             output_dt: float = 1e-3, h: float | None = None,
+             h_max: float | None = None, max_steps: int = 50_000_000
+             ) -> SimulationResult:
+    """Simulate the closed loop of :func:`ppfctl.closed_loop`.
+
+    Parameters
+    ----------
+    scenario : Scenario or {"random", "bump", "sine"}
+        Parameter set, road and initial state (:func:`~ppfctl.params.paper_scenario`).
+    controller : {"proposed", "passive"}
+        Controller block.
+    speed_kmh, duration, seed, x0, disturbance : optional
+        Shorthands for the overrides ``road.speed_kmh``, ``duration``,
+        ``road.seed``, ``x0`` and ``disturbance.enabled``.
+    overrides : mapping, optional
+        Dotted keys, e.g. ``{"plant.m_s": 250, "controller.k1": 0.02}``.
+    engine : {"default", "control"}
+        The compiled engine, or python-control's ``input_output_response``.
+    method : {"auto", "ros23", "dopri5", "rk4", "euler"}
+        Integrator of the default engine; ``"auto"`` is ``"dopri5"`` for the
+        passive loop and ``"ros23"`` (stiff) for a PPF controller. The control
+        engine uses SciPy's ``"Radau"`` for PPF loops and ``"RK45"`` for passive.
+    rtol, atol : float
+        Tolerances (both engines).
+    output_dt : float
+        Output sampling period [s] (default 1 kHz); internal steps are not
+        stored.
+    h : float, optional
+        Step of ``rk4``/``euler`` (required) or first step of adaptive methods.
+    h_max : float, optional
+        Largest step (adaptive methods; default: no limit beyond the stops).
+    max_steps : int
+        Safety limit on the number of steps.
+
+    Returns
+    -------
+    SimulationResult
+        Outputs at the sampling instants up to the end or up to the last
+        instant before a failure; ``completed``, ``message`` and
+        ``funnel_breach`` say which.
+
+    Raises
+    ------
+    ValueError
+        Invalid arguments or parameters (the message names them).
+
+    Notes
+    -----
+    A normalised error leaving its funnel makes the log barrier of eq. (12)
+    singular. The run then stops at the last accepted step and reports the
+    signal and time (``funnel_breach``); with
+    ``overrides={"controller.on_breach": "clip"}`` the controller clips
+    :math:`\\xi` inside the funnel instead, the run continues, and the result
+    is flagged ``clipped``. No NaN reaches the outputs.
+
+    Examples
+    --------
+    >>> import ppfctl
+    >>> r = ppfctl.simulate("random", "passive", speed_kmh=20, duration=2.0)
+    >>> sorted(r.metrics)[:3]
+    ['max_deflection', 'max_force', 'max_tyre_load_ratio']
+    """
+    _validate(controller, engine, method, rtol, atol, output_dt, h, h_max, max_steps)
+    scn = resolve_scenario(scenario, speed_kmh=speed_kmh, duration=duration, seed=seed,
+                           x0=x0, disturbance=disturbance, overrides=overrides)
+    if method == "auto":
+        method = "dopri5" if controller == "passive" else "ros23"
+    X0 = np.array(scn.x0 + scn.y0 + ((0.0,) if isinstance(scn.road, RandomRoad) else ()))
+    labels = output_labels(controller, scn)
+    slabels = state_labels(controller, scn)
+    if engine == "control":
+        return _simulate_control(scn, controller, X0, labels, slabels, rtol, atol,
+                                 output_dt, h_max)
+    t_out, stops, seg, record = _grid(scn, output_dt)
+    kinds, pp, pr, pc, pw, pd = _packed(controller, scn)
+    clip = controller == "proposed" and scn.controller.on_breach == "clip"
+    h0 = h if h is not None else (1e-5 if method == "ros23" else 1e-4)
+    hmax = math.inf if h_max is None else h_max
+    t0 = time.perf_counter()
+    T, Y, XS, status, t_event, step_index, breach_t, breach_step, worst, counters = \
+        _ig.integrate(_ig.METHODS[method], stops, seg, record, X0, float(rtol),
+                      float(atol), float(h0), float(hmax), int(max_steps), clip, kinds,
+                      pp, pr, pc, pw, pd, len(labels))
+    wall = time.perf_counter() - t0
+    X_last = XS[:, -1] if XS.shape[1] else None
+    completed, message, breach = _stop_report(status, t_event, step_index, worst,
+                                              scn, X_last, clip)
+    if clip and breach_step:
+        breach = {"signal": f"xi{breach_step}", "time": float(breach_t)}
+        message += (f"; xi{breach_step} breached its funnel at t = {breach_t:.6g} s "
+                    "and was clipped")
+    stats = {"accepted_steps": int(counters[0]), "rejected_steps": int(counters[1]),
+             "rhs_evaluations": int(counters[2])}
+    return SimulationResult(T, Y, XS, output_labels=labels, state_labels=slabels,
+                            scenario=scn, controller=controller, engine=engine,
+                            method=method, completed=completed, message=message,
+                            funnel_breach=breach, clipped=bool(clip and breach_step),
+                            worst_funnel_ratio=worst, wall_time_s=wall, stats=stats)
+
+
+def _simulate_control(scn, controller, X0, labels, slabels, rtol, atol, output_dt,
+                      h_max):
+    """python-control's path: ``input_output_response`` on the interconnect."""
+    sys = closed_loop(controller, scn)
+    n = int(math.floor(scn.duration / output_dt + 1e-9))
+    T = np.arange(n + 1) * output_dt
+    if scn.duration - T[-1] > 1e-12:
+        T = np.append(T, scn.duration)
+    kw = {"rtol": rtol, "atol": atol}
+    if h_max is not None:
+        kw["max_step"] = h_max
+    elif isinstance(scn.road, RandomRoad):
+        kw["max_step"] = scn.road.hold_time  # do not step over a whole held sample
+    ivp = "RK45" if controller == "passive" else "Radau"
+    t0 = time.perf_counter()
+    with np.errstate(invalid="ignore", divide="ignore"):
+        resp = control.input_output_response(
+            sys, T, 0.0, X0, solve_ivp_method=ivp, solve_ivp_kwargs=kw, return_x=True)
+    wall = time.perf_counter() - t0
+    Y = np.atleast_2d(resp.outputs)
+    XS = np.atleast_2d(resp.states)
+    tt = np.asarray(resp.time)
+    # find the first sample outside a funnel or not finite, and cut there
+    bad = ~np.all(np.isfinite(Y), axis=0)
+    worst, breach, message = 0.0, None, (resp.message or "")
+    if controller == "proposed":
+        c = scn.controller
+        ratios = []
+        for i, f in enumerate(c.ppfs(), start=1):
+            xi = Y[labels.index(f"xi{i}")]
+            with np.errstate(invalid="ignore"):
+                ratios.append(np.where(xi >= 0, xi / f.delta_U, -xi / f.delta_L))
+        R = np.vstack(ratios)
+        R = np.where(np.isfinite(R), R, np.inf)
+        bad |= np.any(R >= 1.0, axis=0)
+        good = ~bad
+        if np.any(good):
+            worst = float(np.max(R[:, good]))
+        if np.any(bad):
+            k = int(np.argmax(bad))
+            step = int(np.argmax(R[:, k])) + 1
+            breach = {"signal": f"xi{step}", "time": float(tt[k])}
+            message = f"funnel breach: xi{step} left (-delta_L, delta_U) at t = {tt[k]:.6g} s"
+    k_end = int(np.argmax(bad)) if np.any(bad) else tt.size
+    completed = bool(resp.success) and k_end == tt.size and tt.size == T.size
+    if completed:
+        message = "reached the end of the horizon"
+    elif breach is None:
+        message = f"integration failed at t = {tt[max(k_end - 1, 0)]:.6g} s: {message}"
+    return SimulationResult(tt[:k_end], Y[:, :k_end], XS[:, :k_end], output_labels=labels,
+                            state_labels=slabels, scenario=scn, controller=controller,
+                            engine="control", method=ivp, completed=completed,
+                            message=message, funnel_breach=breach, clipped=False,
+                            worst_funnel_ratio=worst, wall_time_s=wall,
+                            stats={"rhs_evaluations": None})
