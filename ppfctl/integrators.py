@@ -40,7 +40,7 @@ __all__ = ["ROAD_KINDS", "CONTROLLER_KINDS", "METHODS", "rhs", "outputs",
 
 ROAD_KINDS = {"random": 0, "bump": 1, "sine": 2, "file": 3}
 CONTROLLER_KINDS = {"passive": 0, "proposed": 1}
-METHODS = {"ros23": 0, "dopri5": 1, "rk4": 2, "euler": 3}
+METHODS = {"ros23": 0, "dopri5": 1, "rk4": 2, "euler": 3, "rodas4": 4}
 
 #: Integration status codes.
 OK, BREACH, STEP_UNDERFLOW, NONFINITE, MAX_STEPS, DOMAIN = 0, 1, 2, 3, 4, 5
@@ -213,6 +213,118 @@ def _ros23_step(t, X, f0, h, omega, kinds, pp, pr, pc, pw, pd, rtol, atol, t_lo)
     return Xn, f2, _rms_norm(err, X, Xn, rtol, atol)
 
 
+# Hairer & Wanner's RODAS (order 4, embedded 3, stiffly accurate, L-stable),
+# in the form G K_i = f(t + alpha_i h, Y_i) + sum_j C_ij/h K_j + h gamma_i f_t,
+# G = I/(h gamma) - J, Y_i = y + sum_j A_ij K_j, y_new = y + sum_j M_j K_j,
+# error = K_6.
+_RA = np.array([
+    [0.0, 0.0, 0.0, 0.0, 0.0],
+    [1.544, 0.0, 0.0, 0.0, 0.0],
+    [0.9466785280815826, 0.2557011698983284, 0.0, 0.0, 0.0],
+    [3.314825187068521, 2.896124015972201, 0.9986419139977817, 0.0, 0.0],
+    [1.221224509226641, 6.019134481288629, 12.53708332932087, -0.687886036105895, 0.0],
+    [1.221224509226641, 6.019134481288629, 12.53708332932087, -0.687886036105895, 1.0]])
+_RC = np.array([
+    [0.0, 0.0, 0.0, 0.0, 0.0],
+    [-5.6688, 0.0, 0.0, 0.0, 0.0],
+    [-2.430093356833875, -0.2063599157091915, 0.0, 0.0, 0.0],
+    [-0.1073529058151375, -9.594562251023355, -20.47028614809616, 0.0, 0.0],
+    [7.496443313967647, -10.24680431464352, -33.99990352819905, 11.7089089320616, 0.0],
+    [8.083246795921522, -7.981132988064893, -31.52159432874371, 16.31930543123136,
+     -6.058818238834054]])
+_RM = np.array([1.221224509226641, 6.019134481288629, 12.53708332932087,
+                -0.687886036105895, 1.0, 1.0])
+_RALPHA = np.array([0.0, 0.386, 0.21, 0.63, 1.0, 1.0])
+_RGAMMA = np.array([0.25, -0.1043, 0.1035, -0.0362, 0.0, 0.0])
+
+
+@jit
+def _lu_factor(A):
+    """In-place LU with partial pivoting of a small dense matrix; returns pivots."""
+    n = A.shape[0]
+    piv = np.arange(n)
+    for k in range(n):
+        p = k
+        big = abs(A[k, k])
+        for i in range(k + 1, n):
+            if abs(A[i, k]) > big:
+                big = abs(A[i, k])
+                p = i
+        if p != k:
+            for j in range(n):
+                tmp = A[k, j]
+                A[k, j] = A[p, j]
+                A[p, j] = tmp
+            tmpi = piv[k]
+            piv[k] = piv[p]
+            piv[p] = tmpi
+        if A[k, k] == 0.0:
+            continue
+        for i in range(k + 1, n):
+            A[i, k] /= A[k, k]
+            lik = A[i, k]
+            for j in range(k + 1, n):
+                A[i, j] -= lik * A[k, j]
+    return piv
+
+
+@jit
+def _lu_solve(LU, piv, b):
+    n = b.size
+    x = np.empty(n)
+    for i in range(n):
+        x[i] = b[piv[i]]
+    for i in range(n):
+        for j in range(i):
+            x[i] -= LU[i, j] * x[j]
+    for i in range(n - 1, -1, -1):
+        for j in range(i + 1, n):
+            x[i] -= LU[i, j] * x[j]
+        x[i] /= LU[i, i]
+    return x
+
+
+@jit
+def _rodas4_step(t, X, f0, h, omega, kinds, pp, pr, pc, pw, pd, rtol, atol, t_lo):
+    """One RODAS step; returns (X_new, f_new, err_norm)."""
+    n = X.size
+    J = _jacobian(t, X, f0, omega, kinds, pp, pr, pc, pw, pd, atol, rtol)
+    dt = 1e-8 * max(abs(t), 1.0)
+    if t - dt < t_lo:
+        fT = (rhs(t + dt, X, omega, kinds, pp, pr, pc, pw, pd) - f0) / dt
+    else:
+        fT = (f0 - rhs(t - dt, X, omega, kinds, pp, pr, pc, pw, pd)) / dt
+    if not (_finite(J.ravel()) and _finite(fT)):
+        return X, f0, math.inf
+    G = -J
+    g = 1.0 / (h * _RGAMMA[0])
+    for i in range(n):
+        G[i, i] += g
+    piv = _lu_factor(G)
+    K = np.zeros((6, n))
+    for s in range(6):
+        if s == 0:
+            Fs = f0
+        else:
+            Ys = X.copy()
+            for j in range(s):
+                Ys += _RA[s, j] * K[j]
+            Fs = rhs(t + _RALPHA[s] * h, Ys, omega, kinds, pp, pr, pc, pw, pd)
+            if not _finite(Fs):
+                return X, f0, math.inf
+        b = Fs + (h * _RGAMMA[s]) * fT
+        for j in range(s):
+            b += (_RC[s, j] / h) * K[j]
+        K[s] = _lu_solve(G, piv, b)
+    Xn = X.copy()
+    for j in range(6):
+        Xn += _RM[j] * K[j]
+    if not _finite(Xn):
+        return X, f0, math.inf
+    fn = rhs(t + h, Xn, omega, kinds, pp, pr, pc, pw, pd)
+    return Xn, fn, _rms_norm(K[5], X, Xn, rtol, atol)
+
+
 @jit
 def _dopri5_step(t, X, f0, h, omega, kinds, pp, pr, pc, pw, pd, rtol, atol):
     """One Dormand-Prince 5(4) step (FSAL); returns (X_new, f_new, err_norm)."""
@@ -323,8 +435,8 @@ def integrate(method, stops, seg_omega, record, X0, rtol, atol, h_init, h_max,
     n_rej = 0
     nfev = 0
     h = h_init
-    fixed = method >= 2
-    order = 3.0 if method == 0 else 5.0
+    fixed = method == 2 or method == 3
+    order = 3.0 if method == 0 else (4.0 if method == 4 else 5.0)
     for i in range(stops.size - 1):
         t_end = stops[i + 1]
         om = seg_omega[i]
@@ -352,6 +464,10 @@ def integrate(method, stops, seg_omega, record, X0, rtol, atol, h_init, h_max,
                     Xn, fn, err = _ros23_step(t, X, f, hs, om, kinds, pp, pr, pc, pw,
                                               pd, rtol, atol, stops[i])
                     nfev += n + 4
+                elif method == 4:
+                    Xn, fn, err = _rodas4_step(t, X, f, hs, om, kinds, pp, pr, pc, pw,
+                                               pd, rtol, atol, stops[i])
+                    nfev += n + 7
                 else:
                     Xn, fn, err = _dopri5_step(t, X, f, hs, om, kinds, pp, pr, pc, pw,
                                                pd, rtol, atol)

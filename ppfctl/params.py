@@ -591,13 +591,19 @@ class Scenario:
         250.0
         """
         valid = self.keys()
-        out = self
+        tree: dict = {}
         for key, value in overrides.items():
             if key not in valid:
                 raise ValueError(f"unknown parameter {key!r}; valid keys: "
                                  + ", ".join(valid))
-            out = _replace_path(out, key.split("."), value, key)
-        return out
+            *parents, leaf = key.split(".")
+            node = tree
+            for name in parents:
+                node = node.setdefault(name, {})
+            node[leaf] = (key, value)
+        # all fields of one dataclass change together, so that e.g. rho0 and
+        # rho_inf can be lowered in one call
+        return _replace_tree(self, tree)
 
     def keys(self) -> list[str]:
         """All dotted keys that :meth:`with_overrides` accepts."""
@@ -645,14 +651,16 @@ def _convert(value: Any, current: Any, key: str) -> Any:
                          f"{kind}") from None
 
 
-def _replace_path(obj: Any, path: list[str], value: Any, key: str) -> Any:
-    head = path[0]
-    current = getattr(obj, head)
-    if len(path) == 1:
-        new = _convert(value, current, key)
-    else:
-        new = _replace_path(current, path[1:], value, key)
-    return dataclasses.replace(obj, **{head: new})
+def _replace_tree(obj: Any, tree: dict) -> Any:
+    changes = {}
+    for name, sub in tree.items():
+        current = getattr(obj, name)
+        if isinstance(sub, dict):
+            changes[name] = _replace_tree(current, sub)
+        else:
+            key, value = sub
+            changes[name] = _convert(value, current, key)
+    return dataclasses.replace(obj, **changes)
 
 
 # --------------------------------------------------------------------------

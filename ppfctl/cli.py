@@ -1,0 +1,247 @@
+"""Command-line interface: ``ppfctl simulate`` and ``ppfctl reproduce``.
+
+Every invalid value is reported on one line naming the flag or parameter and
+the rule, with exit status 2, before anything is simulated or written.
+"""
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import csv
+import json
+import math
+import os
+import sys
+from typing import Sequence
+
+__all__ = ["main", "build_parser"]
+
+ROADS = ("random", "bump", "sine", "file")
+REPRODUCE_TARGETS = ("table3", "table5")
+
+
+class UsageError(ValueError):
+    """A command-line value that breaks a rule."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, no usage dump
+        raise UsageError(f"{self.prog}: {message}")
+
+
+def _positive_float(flag):
+    def conv(text):
+        try:
+            v = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{flag} = {text!r} is invalid: must be a number")
+        if not (math.isfinite(v) and v > 0):
+            raise argparse.ArgumentTypeError(f"{flag} = {text!r} is invalid: must be a finite number > 0")
+        return v
+    return conv
+
+
+def _seed(text):
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--seed = {text!r} is invalid: must be an integer >= 0")
+    if v < 0:
+        raise argparse.ArgumentTypeError(f"--seed = {text!r} is invalid: must be an integer >= 0")
+    return v
+
+
+def _x0(text):
+    parts = text.split(",")
+    try:
+        vals = tuple(float(p) for p in parts)
+    except ValueError:
+        vals = ()
+    if len(vals) != 4 or not all(math.isfinite(v) for v in vals):
+        raise argparse.ArgumentTypeError(
+            f"--x0 = {text!r} is invalid: must be four finite numbers x1,x2,x3,x4")
+    return vals
+
+
+def _keyvalue(text):
+    key, sep, value = text.partition("=")
+    if not sep or not key.strip() or not value.strip():
+        raise argparse.ArgumentTypeError(f"--set = {text!r} is invalid: must be KEY=VALUE")
+    return key.strip(), value.strip()
+
+
+def _out_dir(path: str) -> str:
+    """Create `path` if needed and check it is a writable folder, before any run."""
+    if os.path.exists(path) and not os.path.isdir(path):
+        raise UsageError(f"--out = {path!r} is invalid: it exists and is not a folder")
+    try:
+        os.makedirs(path, exist_ok=True)
+    except OSError as exc:
+        raise UsageError(f"--out = {path!r} is invalid: cannot create it ({exc.strerror})")
+    if not os.access(path, os.W_OK):
+        raise UsageError(f"--out = {path!r} is invalid: the folder is not writable")
+    return path
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``ppfctl`` argument parser (also used to document the CLI)."""
+    from .closedloop import CONTROLLERS
+    from .simulate import ENGINES, _METHODS
+
+    p = _Parser(prog="ppfctl", description="Approximation-free control of nonlinear "
+                "active suspensions with a bioinspired reference (Hu et al.).")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    s = sub.add_parser("simulate", help="simulate one closed-loop run")
+    s.add_argument("--controller", choices=CONTROLLERS, default="proposed")
+    s.add_argument("--road", choices=ROADS, default="random",
+                   help="road; each brings the paper's parameter set and initial "
+                        "state of its section (file: Sec. 4.1's)")
+    s.add_argument("--speed", type=_positive_float("--speed"), metavar="KMH",
+                   help="vehicle speed [km/h] (random and bump roads)")
+    s.add_argument("--duration", type=_positive_float("--duration"), metavar="S")
+    s.add_argument("--seed", type=_seed, metavar="N", help="random-road noise seed")
+    s.add_argument("--road-file", metavar="CSV",
+                   help="measured road: columns t,zr[,zr_dot] or x,zr (needs --speed)")
+    s.add_argument("--disturbance", action="store_true",
+                   help="add Table 5's sprung-mass disturbance")
+    s.add_argument("--set", type=_keyvalue, action="append", default=[],
+                   metavar="KEY=VALUE", help="override a parameter by dotted key, "
+                   "e.g. plant.m_s=250, controller.k1=0.02, road.n_z=1e-3 (repeatable)")
+    s.add_argument("--x0", type=_x0, metavar="x1,x2,x3,x4", help="plant initial state")
+    s.add_argument("--engine", choices=ENGINES, default="default")
+    s.add_argument("--method", choices=_METHODS, default="auto")
+    s.add_argument("--rtol", type=_positive_float("--rtol"), default=1e-6)
+    s.add_argument("--atol", type=_positive_float("--atol"), default=1e-9)
+    s.add_argument("--output-dt", type=_positive_float("--output-dt"), default=1e-3,
+                   metavar="S", help="output sampling period (default 1 ms)")
+    s.add_argument("--step", type=_positive_float("--step"), metavar="S",
+                   help="step of the fixed-step methods rk4/euler (first step otherwise)")
+    s.add_argument("--json", action="store_true", help="print one JSON object")
+    s.add_argument("--out", metavar="DIR", help="write timeseries.csv and run.png")
+
+    r = sub.add_parser("reproduce", help="regenerate Sec. 4 side by side with the paper")
+    r.add_argument("targets", nargs="*", default=["all"], metavar="TARGET",
+                   help="any of " + ", ".join(REPRODUCE_TARGETS) + " or all")
+    r.add_argument("--out", default="ppfctl-reproduction", metavar="DIR")
+    r.add_argument("--json", action="store_true", help="print the tables as JSON")
+    r.add_argument("--seeds", type=int, default=10, metavar="N",
+                   help="seeds for the seed-to-seed spread (default 10; 1 to skip)")
+    r.add_argument("--duration", type=_positive_float("--duration"), metavar="S",
+                   help="horizon (default: the paper's 50 s)")
+    return p
+
+
+def _scenario_for(args):
+    from .params import paper_scenario
+    from .roads import read_road_csv
+
+    if args.road == "file":
+        if not args.road_file:
+            raise UsageError("--road file needs --road-file CSV")
+        road = read_road_csv(args.road_file, speed_kmh=args.speed)
+        # a file road uses the Sec. 4.1 parameter set; its horizon is the file's
+        duration = args.duration or float(road.t[-1])
+        return dataclasses.replace(paper_scenario("random"), name="file", road=road,
+                                   duration=duration)
+    if args.road_file:
+        raise UsageError(f"--road-file is only used with --road file, not --road {args.road}")
+    if args.seed is not None and args.road != "random":
+        raise UsageError(f"--seed is only used with --road random, not --road {args.road}")
+    return paper_scenario(args.road, speed_kmh=args.speed)
+
+
+def _write_timeseries(result, path):
+    names = ["t"] + list(result.output_labels)
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(names)
+        for k in range(result.time.size):
+            w.writerow([f"{result.time[k]:.6g}"] + [f"{v:.9g}" for v in result.outputs[:, k]])
+
+
+def _cmd_simulate(args) -> int:
+    from .plotting import plot_run
+    from .simulate import resolve_scenario, simulate
+
+    # every value is checked before the output folder is made or a run starts
+    if args.method in ("rk4", "euler") and args.step is None:
+        raise UsageError(f"--method {args.method} needs --step S (a fixed step size)")
+    scn = resolve_scenario(_scenario_for(args), duration=args.duration, seed=args.seed,
+                           x0=args.x0, disturbance=True if args.disturbance else None,
+                           overrides=dict(args.set))
+    if args.out:
+        _out_dir(args.out)
+    result = simulate(scn, args.controller, engine=args.engine, method=args.method,
+                      rtol=args.rtol, atol=args.atol, output_dt=args.output_dt,
+                      h=args.step)
+    summary = result.summary()
+    if args.out:
+        _write_timeseries(result, os.path.join(args.out, "timeseries.csv"))
+        if result.time.size:
+            plot_run(result, os.path.join(args.out, "run.png"))
+        with open(os.path.join(args.out, "summary.json"), "w") as fh:
+            json.dump(summary, fh, indent=2)
+    if args.json:
+        print(json.dumps(summary))
+    else:
+        print(f"{result.controller} on {result.scenario.name} road: {result.message}")
+        for k, v in summary.items():
+            if k not in ("message",):
+                print(f"  {k:22s} {v}")
+    return 0
+
+
+def _cmd_reproduce(args) -> int:
+    from tqdm import tqdm
+
+    from .experiments import passive_table, write_report
+
+    targets = list(args.targets)
+    unknown = [t for t in targets if t not in REPRODUCE_TARGETS + ("all",)]
+    if unknown:
+        raise UsageError(f"target {unknown[0]!r} is invalid: must be one of "
+                         + ", ".join(REPRODUCE_TARGETS + ("all",)))
+    if "all" in targets:
+        targets = list(REPRODUCE_TARGETS)
+    if args.seeds < 1:
+        raise UsageError(f"--seeds = {args.seeds} is invalid: must be >= 1")
+    out = _out_dir(args.out)
+    per_table = 4 * args.seeds
+    bar = tqdm(total=per_table * len(targets), desc="reproduce", unit="run",
+               file=sys.stderr, disable=args.json and not sys.stderr.isatty())
+    tables = {}
+    for t in targets:
+        tables[t] = passive_table(t, seeds=range(args.seeds), duration=args.duration,
+                                  progress=lambda: bar.update(1))
+    bar.close()
+    readings = ("Readings: Table 1 in the row-pair reading; eq. (56) with V in m/s and "
+                "unit-variance noise held 0.01 s, the same sequence (seed 0) at every "
+                "speed; Table 5's disturbance as a sprung-mass acceleration. "
+                "Only the passive columns are reproduced so far.")
+    path = write_report(out, tables, readings)
+    if args.json:
+        print(json.dumps(tables))
+    else:
+        with open(path) as fh:
+            print(fh.read())
+        print(f"written: {path}")
+    return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``ppfctl`` console script."""
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+        if args.command == "simulate":
+            return _cmd_simulate(args)
+        return _cmd_reproduce(args)
+    except ValueError as exc:  # UsageError included
+        msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        print(f"ppfctl: error: {msg}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,145 @@
+"""The two engines, convergence of the default engine, and funnel breaches."""
+import numpy as np
+import pytest
+
+import ppfctl
+from ppfctl.metrics import METRIC_NAMES
+from ppfctl.roads import road_profile
+
+# k3 = 0.1 makes the random-road loop breach xi3 after about 0.6 s: a fast,
+# real breach (not a synthetic one) for the detection tests
+BREACHING = {"controller.k3": 0.1}
+
+
+@pytest.mark.parametrize("controller, duration", [("passive", 2.0), ("proposed", 1.0)])
+def test_engines_agree(controller, duration):
+    """python-control's input_output_response and the default engine run the
+    same block functions: RMS acceleration agrees to 1e-4 relative."""
+    kw = dict(duration=duration, rtol=1e-8, atol=1e-11)
+    a = ppfctl.simulate("random", controller, **kw)
+    b = ppfctl.simulate("random", controller, engine="control", **kw)
+    assert a.completed and b.completed
+    assert a.output_labels == b.output_labels
+    np.testing.assert_allclose(a.metrics["rms_acc"], b.metrics["rms_acc"], rtol=1e-4)
+    # the whole trajectory, not just one number
+    np.testing.assert_allclose(a["x1"], b["x1"], rtol=0, atol=1e-6 * np.max(np.abs(b["x1"])) + 1e-12)
+
+
+def _halving(controller, **kw):
+    a = ppfctl.simulate("random", controller, rtol=1e-6, atol=1e-9, **kw)
+    b = ppfctl.simulate("random", controller, rtol=5e-7, atol=5e-10, **kw)
+    return a, b
+
+
+def test_passive_converged():
+    """Halving both tolerances changes no metric of a 50 s passive run by >= 0.5 %."""
+    a, b = _halving("passive", speed_kmh=100)
+    assert a.completed and b.completed
+    for k in ("rms_acc", "max_deflection", "max_tyre_load_ratio"):
+        assert abs(a.metrics[k] / b.metrics[k] - 1) < 5e-3, k
+
+
+def test_proposed_converged_before_breach():
+    """The stiff proposed loop (first 4 s at 100 km/h, before its xi3 breach):
+    halving the tolerances changes every metric by < 0.5 %."""
+    a, b = _halving("proposed", speed_kmh=100, duration=4.0)
+    assert a.completed and b.completed
+    for k in METRIC_NAMES:
+        assert abs(a.metrics[k] / b.metrics[k] - 1) < 5e-3, k
+
+
+@pytest.mark.slow
+def test_proposed_breach_time_converged():
+    """The full 50 s proposed run breaches; the breach time and signal are
+    converged (halved tolerances move the time by < 0.5 %)."""
+    a, b = _halving("proposed", speed_kmh=100)
+    assert a.funnel_breach and b.funnel_breach
+    assert a.funnel_breach["signal"] == b.funnel_breach["signal"]
+    assert abs(a.funnel_breach["time"] / b.funnel_breach["time"] - 1) < 5e-3
+
+
+def test_road_state_is_exact():
+    """The engine holds each noise sample exactly: its zr equals the exact
+    solution of the linear filter of eq. (56)."""
+    r = ppfctl.simulate("random", "passive", duration=3.0, rtol=1e-9, atol=1e-12)
+    exact = road_profile(r.scenario.road, r.time, r.scenario.duration)
+    np.testing.assert_allclose(r["zr"], exact[0], rtol=0, atol=1e-10)
+    np.testing.assert_allclose(r["zr_dot"], exact[1], rtol=0, atol=1e-8)
+
+
+@pytest.mark.parametrize("method, h", [("rk4", 1e-4), ("ros23", None)])
+def test_other_methods_agree_with_dopri5(method, h):
+    """Every method of the default engine solves the same loop (passive, 2 s)."""
+    ref = ppfctl.simulate("random", "passive", duration=2.0, rtol=1e-9, atol=1e-12)
+    r = ppfctl.simulate("random", "passive", duration=2.0, method=method, h=h)
+    np.testing.assert_allclose(r.metrics["rms_acc"], ref.metrics["rms_acc"], rtol=1e-4)
+
+
+def test_breach_stops_and_names_signal():
+    """A funnel breach stops the run, names signal and time, and leaves no NaN."""
+    r = ppfctl.simulate("random", "proposed", duration=3.0, overrides=BREACHING)
+    assert not r.completed
+    assert r.funnel_breach["signal"] == "xi3"
+    assert 0.3 < r.funnel_breach["time"] < 1.0
+    assert r.t_end <= r.funnel_breach["time"]
+    assert np.all(np.isfinite(r.outputs))
+    assert "xi3" in r.message and "breach" in r.message
+    assert r.worst_funnel_ratio < 1.0 + 1e-9 or r.worst_funnel_ratio >= 1.0
+
+
+def test_breach_clip_continues_and_flags():
+    """With on_breach='clip' the run goes on past the breach and is flagged."""
+    ov = dict(BREACHING, **{"controller.on_breach": "clip"})
+    stop = ppfctl.simulate("random", "proposed", duration=3.0, overrides=BREACHING)
+    r = ppfctl.simulate("random", "proposed", duration=3.0, overrides=ov)
+    assert r.clipped
+    assert r.funnel_breach["signal"] == "xi3"
+    assert r.t_end > stop.t_end
+    assert np.all(np.isfinite(r.outputs))
+    xi3 = r["xi3"]
+    assert np.all(np.abs(xi3) < 1.0)
+
+
+def test_initial_condition_breach_reported():
+    """The paper's bump set violates Theorem 1 at t = 0 (NOTES 7): xi2(0) > 1."""
+    r = ppfctl.simulate("bump", "proposed")
+    assert not r.completed
+    assert r.funnel_breach == {"signal": "xi2", "time": 0.0}
+    assert r.time.size == 0
+    assert all(r.metrics[k] is None for k in METRIC_NAMES)
+
+
+def test_same_seed_same_numbers():
+    """Reproducible: a seed fixes the road and hence every number."""
+    a = ppfctl.simulate("random", "passive", duration=2.0, seed=7)
+    b = ppfctl.simulate("random", "passive", duration=2.0, seed=7)
+    c = ppfctl.simulate("random", "passive", duration=2.0, seed=8)
+    np.testing.assert_array_equal(a.outputs, b.outputs)
+    assert a.metrics["rms_acc"] != c.metrics["rms_acc"]
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    (dict(controller="xyz"), "controller"),
+    (dict(engine="xyz"), "engine"),
+    (dict(method="xyz"), "method"),
+    (dict(rtol=0.0), "rtol"),
+    (dict(atol=float("nan")), "atol"),
+    (dict(output_dt=-1.0), "output_dt"),
+    (dict(method="rk4"), "h"),
+    (dict(h_max=0.0), "h_max"),
+    (dict(max_steps=0), "max_steps"),
+    (dict(duration=-1.0), "duration"),
+    (dict(x0=(1, 2)), "x0"),
+    (dict(overrides={"plant.nope": 1}), "plant.nope"),
+])
+def test_simulate_rejects_bad_input(kwargs, match):
+    """simulate() validates at the boundary with a message naming the value."""
+    kwargs = dict(kwargs)
+    controller = kwargs.pop("controller", "passive")
+    with pytest.raises(ValueError, match=match):
+        ppfctl.simulate("random", controller, **kwargs)
+
+
+def test_seed_on_deterministic_road_rejected():
+    with pytest.raises(ValueError, match="seed"):
+        ppfctl.simulate("bump", "passive", seed=3)
