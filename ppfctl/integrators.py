@@ -13,9 +13,14 @@ held noise value is constant on each interval, so no step straddles a jump.
 
 Methods
 -------
+``"radau"``
+    Radau IIA of order 5 (RADAU5 / SciPy's ``Radau``), simplified Newton with a
+    finite-difference Jacobian reused while Newton converges: for the stiff
+    PPF loops, whose log barriers make the stiffness strongly nonlinear.
 ``"ros23"``
-    Rosenbrock 2(3) pair of Shampine & Reichelt (MATLAB's ``ode23s``), L-stable,
-    with a finite-difference Jacobian: for the stiff PPF loops.
+    Rosenbrock 2(3) pair of Shampine & Reichelt (MATLAB's ``ode23s``), L-stable.
+    Linearly implicit, it needs 20-30x more steps than Radau near a funnel
+    wall; kept for comparisons with MATLAB runs.
 ``"dopri5"``
     Dormand-Prince 5(4) (``ode45``) with step-size control: for non-stiff loops.
 ``"rk4"``, ``"euler"``
@@ -40,7 +45,7 @@ __all__ = ["ROAD_KINDS", "CONTROLLER_KINDS", "METHODS", "rhs", "outputs",
 
 ROAD_KINDS = {"random": 0, "bump": 1, "sine": 2, "file": 3}
 CONTROLLER_KINDS = {"passive": 0, "proposed": 1}
-METHODS = {"ros23": 0, "dopri5": 1, "rk4": 2, "euler": 3, "rodas4": 4}
+METHODS = {"ros23": 0, "dopri5": 1, "rk4": 2, "euler": 3, "radau": 4}
 
 #: Integration status codes.
 OK, BREACH, STEP_UNDERFLOW, NONFINITE, MAX_STEPS, DOMAIN = 0, 1, 2, 3, 4, 5
@@ -213,31 +218,6 @@ def _ros23_step(t, X, f0, h, omega, kinds, pp, pr, pc, pw, pd, rtol, atol, t_lo)
     return Xn, f2, _rms_norm(err, X, Xn, rtol, atol)
 
 
-# Hairer & Wanner's RODAS (order 4, embedded 3, stiffly accurate, L-stable),
-# in the form G K_i = f(t + alpha_i h, Y_i) + sum_j C_ij/h K_j + h gamma_i f_t,
-# G = I/(h gamma) - J, Y_i = y + sum_j A_ij K_j, y_new = y + sum_j M_j K_j,
-# error = K_6.
-_RA = np.array([
-    [0.0, 0.0, 0.0, 0.0, 0.0],
-    [1.544, 0.0, 0.0, 0.0, 0.0],
-    [0.9466785280815826, 0.2557011698983284, 0.0, 0.0, 0.0],
-    [3.314825187068521, 2.896124015972201, 0.9986419139977817, 0.0, 0.0],
-    [1.221224509226641, 6.019134481288629, 12.53708332932087, -0.687886036105895, 0.0],
-    [1.221224509226641, 6.019134481288629, 12.53708332932087, -0.687886036105895, 1.0]])
-_RC = np.array([
-    [0.0, 0.0, 0.0, 0.0, 0.0],
-    [-5.6688, 0.0, 0.0, 0.0, 0.0],
-    [-2.430093356833875, -0.2063599157091915, 0.0, 0.0, 0.0],
-    [-0.1073529058151375, -9.594562251023355, -20.47028614809616, 0.0, 0.0],
-    [7.496443313967647, -10.24680431464352, -33.99990352819905, 11.7089089320616, 0.0],
-    [8.083246795921522, -7.981132988064893, -31.52159432874371, 16.31930543123136,
-     -6.058818238834054]])
-_RM = np.array([1.221224509226641, 6.019134481288629, 12.53708332932087,
-                -0.687886036105895, 1.0, 1.0])
-_RALPHA = np.array([0.0, 0.386, 0.21, 0.63, 1.0, 1.0])
-_RGAMMA = np.array([0.25, -0.1043, 0.1035, -0.0362, 0.0, 0.0])
-
-
 @jit
 def _lu_factor(A):
     """In-place LU with partial pivoting of a small dense matrix; returns pivots."""
@@ -271,7 +251,7 @@ def _lu_factor(A):
 @jit
 def _lu_solve(LU, piv, b):
     n = b.size
-    x = np.empty(n)
+    x = np.empty_like(b)
     for i in range(n):
         x[i] = b[piv[i]]
     for i in range(n):
@@ -284,45 +264,176 @@ def _lu_solve(LU, piv, b):
     return x
 
 
+# Radau IIA of order 5 (Hairer & Wanner, RADAU5), in the form of SciPy's
+# ``Radau``: simplified Newton iterations on the transformed collocation
+# system, one real and one complex LU of (mu/h) I - J, Jacobian and LU reused
+# while Newton converges fast.
+_S6 = 6.0 ** 0.5
+_RC = np.array([(4.0 - _S6) / 10.0, (4.0 + _S6) / 10.0, 1.0])
+_RE = np.array([-13.0 - 7.0 * _S6, -13.0 + 7.0 * _S6, -1.0]) / 3.0
+_MU_REAL = 3.0 + 3.0 ** (2.0 / 3.0) - 3.0 ** (1.0 / 3.0)
+_MU_COMPLEX = (3.0 + 0.5 * (3.0 ** (1.0 / 3.0) - 3.0 ** (2.0 / 3.0))
+               - 0.5j * (3.0 ** (5.0 / 6.0) + 3.0 ** (7.0 / 6.0)))
+_RT = np.array([
+    [0.09443876248897524, -0.14125529502095421, 0.03002919410514742],
+    [0.25021312296533332, 0.20412935229379994, -0.38294211275726192],
+    [1.0, 1.0, 0.0]])
+_RTI = np.array([
+    [4.17871859155190428, 0.32768282076106237, 0.52337644549944951],
+    [-4.17871859155190428, -0.32768282076106237, 0.47662355450055044],
+    [0.50287263494578682, -2.57192694985560522, 0.59603920482822492]])
+_RP = np.array([
+    [13.0 / 3.0 + 7.0 * _S6 / 3.0, -23.0 / 3.0 - 22.0 * _S6 / 3.0, 10.0 / 3.0 + 5.0 * _S6],
+    [13.0 / 3.0 - 7.0 * _S6 / 3.0, -23.0 / 3.0 + 22.0 * _S6 / 3.0, 10.0 / 3.0 - 5.0 * _S6],
+    [1.0 / 3.0, -8.0 / 3.0, 10.0 / 3.0]])
+_NEWTON_MAXITER = 6
+# slots of the Radau state vector
+_H_LU, _HAVE_LU, _CUR_JAC, _H_OLD, _ERR_OLD, _HAVE_SOL, _T_OLD, _H_PREV, _REJECTED = range(9)
+
+
 @jit
-def _rodas4_step(t, X, f0, h, omega, kinds, pp, pr, pc, pw, pd, rtol, atol, t_lo):
-    """One RODAS step; returns (X_new, f_new, err_norm)."""
+def _radau_newton(t, X, h, Z0, scale, tol, LUr, pivr, LUc, pivc, omega, kinds, pp, pr,
+                  pc, pw, pd):
+    """Simplified Newton on the collocation system; (converged, iterations, Z, rate)."""
     n = X.size
-    J = _jacobian(t, X, f0, omega, kinds, pp, pr, pc, pw, pd, atol, rtol)
-    dt = 1e-8 * max(abs(t), 1.0)
-    if t - dt < t_lo:
-        fT = (rhs(t + dt, X, omega, kinds, pp, pr, pc, pw, pd) - f0) / dt
-    else:
-        fT = (f0 - rhs(t - dt, X, omega, kinds, pp, pr, pc, pw, pd)) / dt
-    if not (_finite(J.ravel()) and _finite(fT)):
-        return X, f0, math.inf
-    G = -J
-    g = 1.0 / (h * _RGAMMA[0])
+    Mr = _MU_REAL / h
+    Mc = _MU_COMPLEX / h
+    W = _RTI @ Z0
+    Z = Z0.copy()
+    F = np.empty((3, n))
+    dW = np.empty((3, n))
+    norm_old = -1.0
+    rate = -1.0
+    converged = False
+    k = 0
+    for k in range(_NEWTON_MAXITER):
+        for i in range(3):
+            F[i] = rhs(t + _RC[i] * h, X + Z[i], omega, kinds, pp, pr, pc, pw, pd)
+        if not _finite(F.ravel()):
+            break
+        f_real = F.T @ _RTI[0] - Mr * W[0]
+        f_cplx = (F.T @ _RTI[1] + 1j * (F.T @ _RTI[2])) - Mc * (W[1] + 1j * W[2])
+        dr = _lu_solve(LUr, pivr, f_real)
+        dc = _lu_solve(LUc, pivc, f_cplx)
+        dW[0] = dr
+        dW[1] = dc.real
+        dW[2] = dc.imag
+        s = 0.0
+        for i in range(3):
+            for j in range(n):
+                s += (dW[i, j] / scale[j]) ** 2
+        dnorm = math.sqrt(s / (3 * n))
+        if norm_old >= 0.0:
+            rate = dnorm / norm_old
+        if rate >= 0.0 and (rate >= 1.0 or
+                            rate ** (_NEWTON_MAXITER - k) / (1.0 - rate) * dnorm > tol):
+            break
+        W += dW
+        Z = _RT @ W
+        if dnorm == 0.0 or (rate >= 0.0 and rate / (1.0 - rate) * dnorm < tol):
+            converged = True
+            break
+        norm_old = dnorm
+    return converged, k + 1, Z, rate
+
+
+@jit
+def _radau_factor(J, h, LUr, LUc):
+    n = J.shape[0]
     for i in range(n):
-        G[i, i] += g
-    piv = _lu_factor(G)
-    K = np.zeros((6, n))
-    for s in range(6):
-        if s == 0:
-            Fs = f0
-        else:
-            Ys = X.copy()
-            for j in range(s):
-                Ys += _RA[s, j] * K[j]
-            Fs = rhs(t + _RALPHA[s] * h, Ys, omega, kinds, pp, pr, pc, pw, pd)
-            if not _finite(Fs):
-                return X, f0, math.inf
-        b = Fs + (h * _RGAMMA[s]) * fT
-        for j in range(s):
-            b += (_RC[s, j] / h) * K[j]
-        K[s] = _lu_solve(G, piv, b)
-    Xn = X.copy()
-    for j in range(6):
-        Xn += _RM[j] * K[j]
-    if not _finite(Xn):
-        return X, f0, math.inf
+        for j in range(n):
+            LUr[i, j] = -J[i, j]
+            LUc[i, j] = -J[i, j]
+        LUr[i, i] += _MU_REAL / h
+        LUc[i, i] += _MU_COMPLEX / h
+    return _lu_factor(LUr), _lu_factor(LUc)
+
+
+@jit
+def _radau_attempt(t, X, f, h, st, J, LUr, LUc, pivs, Q, y_old, rtol, atol, newton_tol,
+                   omega, kinds, pp, pr, pc, pw, pd):
+    """Try one Radau step of size h.
+
+    Returns ``(accepted, X_new, f_new, h_next, rhs_evaluations)``; the
+    Jacobian, LU factors, dense output and step history live in ``st``, ``J``,
+    ``LUr``, ``LUc``, ``pivs``, ``Q``, ``y_old`` and are updated in place.
+    """
+    n = X.size
+    nfev = 0
+    Z0 = np.zeros((3, n))
+    if st[_HAVE_SOL] != 0.0:
+        for i in range(3):
+            x = (t + _RC[i] * h - st[_T_OLD]) / st[_H_PREV]
+            Z0[i] = y_old + Q[:, 0] * x + Q[:, 1] * x * x + Q[:, 2] * x * x * x - X
+    scale = atol + np.abs(X) * rtol
+    converged = False
+    n_iter = 0
+    rate = -1.0
+    Z = Z0
+    while True:
+        if st[_HAVE_LU] == 0.0 or st[_H_LU] != h:
+            pr_, pc_ = _radau_factor(J, h, LUr, LUc)
+            pivs[0] = pr_
+            pivs[1] = pc_
+            st[_HAVE_LU] = 1.0
+            st[_H_LU] = h
+        converged, n_iter, Z, rate = _radau_newton(
+            t, X, h, Z0, scale, newton_tol, LUr, pivs[0], LUc, pivs[1], omega, kinds,
+            pp, pr, pc, pw, pd)
+        nfev += 3 * n_iter
+        if converged or st[_CUR_JAC] != 0.0:
+            break
+        J[:, :] = _jacobian(t, X, f, omega, kinds, pp, pr, pc, pw, pd, atol, rtol)
+        nfev += n
+        st[_CUR_JAC] = 1.0
+        st[_HAVE_LU] = 0.0
+    if not converged:
+        st[_HAVE_LU] = 0.0
+        return False, X, f, 0.5 * h, nfev
+    Xn = X + Z[2]
+    ZE = (Z.T @ _RE) / h
+    err = _lu_solve(LUr, pivs[0], f + ZE)
+    scale = atol + np.maximum(np.abs(X), np.abs(Xn)) * rtol
+    en = _rms_norm(err, X, Xn, rtol, atol)
+    safety = 0.9 * (2 * _NEWTON_MAXITER + 1) / (2 * _NEWTON_MAXITER + n_iter)
+    if st[_REJECTED] != 0.0 and en > 1.0:
+        fe = rhs(t, X + err, omega, kinds, pp, pr, pc, pw, pd)
+        nfev += 1
+        err = _lu_solve(LUr, pivs[0], fe + ZE)
+        en = _rms_norm(err, X, Xn, rtol, atol)
+    # SciPy's predictive (Gustafsson) step-size factor
+    if st[_ERR_OLD] < 0.0 or st[_H_OLD] < 0.0 or en == 0.0:
+        mult = 1.0
+    else:
+        mult = h / st[_H_OLD] * (st[_ERR_OLD] / en) ** 0.25
+    factor = min(1.0, mult) * (en ** -0.25 if en > 0.0 else 1e10)
+    if not (en <= 1.0) or not _finite(Xn):
+        st[_HAVE_LU] = 0.0
+        st[_REJECTED] = 1.0
+        return False, X, f, h * max(0.2, safety * factor), nfev
+    st[_REJECTED] = 0.0
+    recompute_jac = n_iter > 2 and rate > 1e-3
+    factor = min(10.0, safety * factor)
+    if not recompute_jac and factor < 1.2:
+        factor = 1.0
+    else:
+        st[_HAVE_LU] = 0.0
     fn = rhs(t + h, Xn, omega, kinds, pp, pr, pc, pw, pd)
-    return Xn, fn, _rms_norm(K[5], X, Xn, rtol, atol)
+    nfev += 1
+    if recompute_jac:
+        J[:, :] = _jacobian(t + h, Xn, fn, omega, kinds, pp, pr, pc, pw, pd, atol, rtol)
+        nfev += n
+        st[_CUR_JAC] = 1.0
+    else:
+        st[_CUR_JAC] = 0.0
+    st[_H_OLD] = h
+    st[_ERR_OLD] = en
+    Q[:, :] = Z.T @ _RP
+    y_old[:] = X
+    st[_T_OLD] = t
+    st[_H_PREV] = h
+    st[_HAVE_SOL] = 1.0
+    return True, Xn, fn, h * factor, nfev
 
 
 @jit
@@ -368,8 +479,9 @@ def integrate(method, stops, seg_omega, record, X0, rtol, atol, h_init, h_max,
         Index into :data:`METHODS`.
     stops : ndarray
         Increasing instants; no step crosses one.
-    seg_omega : ndarray
-        Held noise value on each interval ``[stops[i], stops[i+1])``.
+    seg_omega : ndarray, same size as `stops`
+        Held noise value on each interval ``[stops[i], stops[i+1])``; the last
+        entry is the sample at the final instant (outputs are right-continuous).
     record : ndarray of bool
         Whether to store outputs at each stop.
     X0 : ndarray
@@ -436,7 +548,22 @@ def integrate(method, stops, seg_omega, record, X0, rtol, atol, h_init, h_max,
     nfev = 0
     h = h_init
     fixed = method == 2 or method == 3
-    order = 3.0 if method == 0 else (4.0 if method == 4 else 5.0)
+    order = 3.0 if method == 0 else 5.0
+    # Radau state (unused by the other methods)
+    st = np.zeros(9)
+    st[_H_OLD] = -1.0
+    st[_ERR_OLD] = -1.0
+    J = np.zeros((n, n))
+    if method == 4:
+        f0 = rhs(t, X, seg_omega[0], kinds, pp, pr, pc, pw, pd)
+        J = _jacobian(t, X, f0, seg_omega[0], kinds, pp, pr, pc, pw, pd, atol, rtol)
+        st[_CUR_JAC] = 1.0
+    LUr = np.zeros((n, n))
+    LUc = np.zeros((n, n), dtype=np.complex128)
+    pivs = np.zeros((2, n), dtype=np.int64)
+    Q = np.zeros((n, 3))
+    y_old = np.zeros(n)
+    newton_tol = max(10.0 * 2.220446049250313e-16 / rtol, min(0.03, rtol ** 0.5))
     for i in range(stops.size - 1):
         t_end = stops[i + 1]
         om = seg_omega[i]
@@ -465,9 +592,11 @@ def integrate(method, stops, seg_omega, record, X0, rtol, atol, h_init, h_max,
                                               pd, rtol, atol, stops[i])
                     nfev += n + 4
                 elif method == 4:
-                    Xn, fn, err = _rodas4_step(t, X, f, hs, om, kinds, pp, pr, pc, pw,
-                                               pd, rtol, atol, stops[i])
-                    nfev += n + 7
+                    acc, Xn, fn, h_next, nf = _radau_attempt(
+                        t, X, f, hs, st, J, LUr, LUc, pivs, Q, y_old, rtol, atol,
+                        newton_tol, om, kinds, pp, pr, pc, pw, pd)
+                    nfev += nf
+                    err = 0.0 if acc else 2.0
                 else:
                     Xn, fn, err = _dopri5_step(t, X, f, hs, om, kinds, pp, pr, pc, pw,
                                                pd, rtol, atol)
@@ -478,7 +607,9 @@ def integrate(method, stops, seg_omega, record, X0, rtol, atol, h_init, h_max,
                 X = Xn
                 n_acc += 1
                 f = fn
-                if not fixed:
+                if method == 4:
+                    h = h_next
+                elif not fixed:
                     fac = 0.9 * (1.0 / max(err, 1e-10)) ** (1.0 / order)
                     h = hs * min(5.0, max(0.2, fac))
                 r, idx = funnel_ratio(t, X, kinds, pc)
@@ -500,7 +631,9 @@ def integrate(method, stops, seg_omega, record, X0, rtol, atol, h_init, h_max,
                     step_index = idx
                     t_event = t
                     break
-                if not (ok and math.isfinite(err)):
+                if method == 4:
+                    h = h_next
+                elif not (ok and math.isfinite(err)):
                     h = 0.25 * hs
                 else:
                     h = hs * max(0.1, 0.9 * (1.0 / err) ** (1.0 / order))
@@ -518,7 +651,8 @@ def integrate(method, stops, seg_omega, record, X0, rtol, atol, h_init, h_max,
             break
         if record[i + 1]:
             T[k] = t
-            Y[:, k] = outputs(t, X, om, kinds, pp, pr, pc, pw, pd, nout)
+            # a held sample starts at its instant: outputs are right-continuous
+            Y[:, k] = outputs(t, X, seg_omega[i + 1], kinds, pp, pr, pc, pw, pd, nout)
             XS[:, k] = X
             k += 1
     counters = np.empty(3, dtype=np.int64)

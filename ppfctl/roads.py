@@ -161,7 +161,7 @@ def random_road_output(t, x, u, p):
 def held_noise_output(t, x, u, p):
     """Sample-and-hold noise: ``p = [hold_time, omega_0, omega_1, ...]``."""
     n = p.size - 1
-    k = int(math.floor(t / p[0]))
+    k = int(math.floor(t / p[0] + 1e-9))  # round-off at the hold instants
     k = min(max(k, 0), n - 1)
     y = np.empty(1)
     y[0] = p[1 + k]
@@ -313,7 +313,8 @@ def road_profile(road, t: np.ndarray, duration: float | None = None) -> np.ndarr
         a, b = p["road.p"]
         hold = p["noise.p"][0]
         omega = p["noise.p"][1:]
-        k = np.minimum((t / hold).astype(int), omega.size - 1)
+        # sample k holds on [k h, (k+1) h); the 1e-9 absorbs round-off in t / h
+        k = np.minimum(np.floor(t / hold + 1e-9).astype(int), omega.size - 1)
         # exact solution of the linear filter: state at each hold boundary first
         edges = np.arange(omega.size + 1) * hold
         decay = math.exp(-a * hold)

@@ -193,10 +193,13 @@ def _grid(scn: Scenario, output_dt: float):
     if isinstance(road, RandomRoad):
         params = loop_params("passive", scn)
         omega = params["noise.p"][1:]
-        mid = 0.5 * (stops[:-1] + stops[1:])
-        seg = omega[np.minimum((mid / road.hold_time).astype(int), omega.size - 1)]
+        # the midpoint of each interval picks its sample robustly; the final
+        # instant gets the sample that starts there
+        idx = np.append((0.5 * (stops[:-1] + stops[1:]) / road.hold_time).astype(int),
+                        int(math.floor(stops[-1] / road.hold_time + 1e-9)))
+        seg = omega[np.minimum(idx, omega.size - 1)]
     else:
-        seg = np.zeros(stops.size - 1)
+        seg = np.zeros(stops.size)
     return t_out, stops, np.ascontiguousarray(seg, dtype=float), record
 
 
@@ -285,9 +288,10 @@ def simulate(scenario: Scenario | str = "random", controller: str = "proposed", 
         Dotted keys, e.g. ``{"plant.m_s": 250, "controller.k1": 0.02}``.
     engine : {"default", "control"}
         The compiled engine, or python-control's ``input_output_response``.
-    method : {"auto", "ros23", "dopri5", "rk4", "euler"}
+    method : {"auto", "radau", "ros23", "dopri5", "rk4", "euler"}
         Integrator of the default engine; ``"auto"`` is ``"dopri5"`` for the
-        passive loop and ``"ros23"`` (stiff) for a PPF controller. The control
+        passive loop and ``"radau"`` (Radau IIA, order 5, for stiff problems)
+        for a PPF controller. The control
         engine uses SciPy's ``"Radau"`` for PPF loops and ``"RK45"`` for passive.
     rtol, atol : float
         Tolerances (both engines).
@@ -333,7 +337,7 @@ def simulate(scenario: Scenario | str = "random", controller: str = "proposed", 
     scn = resolve_scenario(scenario, speed_kmh=speed_kmh, duration=duration, seed=seed,
                            x0=x0, disturbance=disturbance, overrides=overrides)
     if method == "auto":
-        method = "dopri5" if controller == "passive" else "ros23"
+        method = "dopri5" if controller == "passive" else "radau"
     X0 = np.array(scn.x0 + scn.y0 + ((0.0,) if isinstance(scn.road, RandomRoad) else ()))
     labels = output_labels(controller, scn)
     slabels = state_labels(controller, scn)
@@ -343,7 +347,7 @@ def simulate(scenario: Scenario | str = "random", controller: str = "proposed", 
     t_out, stops, seg, record = _grid(scn, output_dt)
     kinds, pp, pr, pc, pw, pd = _packed(controller, scn)
     clip = controller == "proposed" and scn.controller.on_breach == "clip"
-    h0 = h if h is not None else (1e-5 if method == "ros23" else 1e-4)
+    h0 = h if h is not None else (1e-4 if method == "dopri5" else 1e-5)
     hmax = math.inf if h_max is None else h_max
     t0 = time.perf_counter()
     T, Y, XS, status, t_event, step_index, breach_t, breach_step, worst, counters = \

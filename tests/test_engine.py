@@ -21,8 +21,10 @@ def test_engines_agree(controller, duration):
     assert a.completed and b.completed
     assert a.output_labels == b.output_labels
     np.testing.assert_allclose(a.metrics["rms_acc"], b.metrics["rms_acc"], rtol=1e-4)
-    # the whole trajectory, not just one number
-    np.testing.assert_allclose(a["x1"], b["x1"], rtol=0, atol=1e-6 * np.max(np.abs(b["x1"])) + 1e-12)
+    # the whole trajectory, not just one number (python-control's solve_ivp
+    # steps across the noise jumps, which costs it ~1e-5 of accuracy)
+    scale = np.max(np.abs(b["x1"]))
+    np.testing.assert_allclose(a["x1"], b["x1"], rtol=0, atol=1e-4 * scale)
 
 
 def _halving(controller, **kw):
@@ -48,7 +50,6 @@ def test_proposed_converged_before_breach():
         assert abs(a.metrics[k] / b.metrics[k] - 1) < 5e-3, k
 
 
-@pytest.mark.slow
 def test_proposed_breach_time_converged():
     """The full 50 s proposed run breaches; the breach time and signal are
     converged (halved tolerances move the time by < 0.5 %)."""
@@ -67,7 +68,7 @@ def test_road_state_is_exact():
     np.testing.assert_allclose(r["zr_dot"], exact[1], rtol=0, atol=1e-8)
 
 
-@pytest.mark.parametrize("method, h", [("rk4", 1e-4), ("ros23", None)])
+@pytest.mark.parametrize("method, h", [("rk4", 1e-4), ("ros23", None), ("radau", None)])
 def test_other_methods_agree_with_dopri5(method, h):
     """Every method of the default engine solves the same loop (passive, 2 s)."""
     ref = ppfctl.simulate("random", "passive", duration=2.0, rtol=1e-9, atol=1e-12)

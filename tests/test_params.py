@@ -278,6 +278,20 @@ def test_scenario_y0_domain_follows_reference():
         Scenario("test", y0=(0.12, 0.0))
 
 
+@pytest.mark.xfail(strict=True, reason=(
+    "Scenario.__post_init__ checks y1 against BioinspiredParams.y1_domain = "
+    "2*(L1 - L1*sin(theta1)) = 0.10000000000000002 (round-off), so it accepts "
+    "y0 = (0.1, 0), where reference_forces (v = L1, sigma1 = 0) returns NaN"))
+def test_scenario_y0_on_domain_boundary_rejected():
+    """y1 = 0.1 is the end of the open domain of eq. (7) for Table 2: the
+    reference is NaN there, so the scenario must refuse it at construction."""
+    from ppfctl.reference import pack_reference, reference_forces, reference_params
+    p = pack_reference(reference_params(BioinspiredParams()))
+    assert math.isnan(reference_forces(0.1, 0.0, p)[0])
+    with pytest.raises(ValueError, match=_names("scenario", "y0")):
+        Scenario("test", y0=(0.1, 0.0))
+
+
 @pytest.mark.parametrize("cls", [
     SuspensionParams, BioinspiredParams, ControllerParams, RandomRoad,
     BumpRoad, SineRoad, Disturbance])
@@ -364,6 +378,19 @@ def test_with_overrides_nominal_mass_none_string():
     back = scn.with_overrides({"controller.m_s_nominal": "None"})
     assert back.controller.m_s_nominal is None
     np.testing.assert_allclose(scn.theta_nominal, 1 / 240)
+
+
+def test_with_overrides_grouped_fields_change_together():
+    """Keys of one dataclass are applied together: raising rho_inf above the
+    old rho0 is valid when rho0 is raised in the same call, and the pair is
+    still validated as a whole."""
+    scn = paper_scenario("random")                 # ppf1: rho0 1e-3, rho_inf 1e-4
+    new = scn.with_overrides({"controller.ppf1.rho_inf": "0.01",
+                              "controller.ppf1.rho0": "0.02"})
+    assert (new.controller.ppf1.rho0, new.controller.ppf1.rho_inf) == (0.02, 0.01)
+    assert new.controller.ppf1.l == 17.0 and new.controller.ppf2 == scn.controller.ppf2
+    with pytest.raises(ValueError, match=_names("controller.ppf1", "rho0")):
+        scn.with_overrides({"controller.ppf1.rho_inf": "0.01"})
 
 
 def test_with_overrides_unknown_key_lists_valid_keys():

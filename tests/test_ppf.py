@@ -33,11 +33,11 @@ def _inside(dl, du, f):
 # transform, S, transform_derivative
 # --------------------------------------------------------------------------
 @SETTINGS
-@given(dl=delta, du=delta, fa=frac, fb=frac, ex=exact)
-def test_transform_finite_and_increasing_inside(dl, du, fa, fb, ex):
+@given(dl=delta, du=delta, fa=st.floats(0.001, 0.998), g=st.floats(1e-4, 1.0), ex=exact)
+def test_transform_finite_and_increasing_inside(dl, du, fa, g, ex):
     """Inside the funnel eps(xi) is finite and strictly increasing, so the
     sign of the error survives the transformation."""
-    assume(fb - fa > 1e-6)
+    fb = fa + g * (0.999 - fa)
     xa, xb = _inside(dl, du, fa), _inside(dl, du, fb)
     ea, eb = transform(xa, dl, du, ex), transform(xb, dl, du, ex)
     assert math.isfinite(ea) and math.isfinite(eb)
@@ -134,16 +134,19 @@ rate_s = st.floats(0.1, 20.0)
 
 
 @SETTINGS
-@given(rho_inf=rho_inf_s, ratio=ratio_s, l=rate_s, ta=st.floats(0, 5), tb=st.floats(0, 5))
-def test_performance_decreasing(rho_inf, ratio, l, ta, tb):
-    """rho(t) starts at rho0, decreases strictly, and stays above rho_inf."""
+@given(rho_inf=rho_inf_s, ratio=ratio_s, l=rate_s, a=st.floats(0.0, 1.0),
+       b=st.floats(1e-3, 1.0))
+def test_performance_decreasing(rho_inf, ratio, l, a, b):
+    """rho(t) starts at rho0, decreases strictly, and stays above rho_inf.
+    Times are drawn as ta = 10 a / l < tb = ta + 10 b / l, so that l t <= 20
+    (beyond that exp(-l t) is lost to round-off against rho_inf)."""
     rho0 = ratio * rho_inf
-    assume(tb - ta > 1e-3)
-    assume(l * tb < 25.0)      # beyond that exp(-l t) is lost to round-off
+    ta = 10.0 * a / l
+    tb = ta + 10.0 * b / l
     np.testing.assert_allclose(performance(0.0, rho0, rho_inf, l), rho0, rtol=1e-15)
     ra, rb = performance(ta, rho0, rho_inf, l), performance(tb, rho0, rho_inf, l)
     assert ra > rb >= rho_inf
-    assert ra <= rho0
+    assert ra <= rho0 * (1 + 1e-15)      # (rho0 - rho_inf) + rho_inf may round up
     np.testing.assert_allclose(performance(math.inf, rho0, rho_inf, l), rho_inf,
                                rtol=1e-15)
 
