@@ -558,8 +558,10 @@ class Scenario:
             object.__setattr__(self, name, tuple(float(a) for a in v))
         if not (math.isfinite(self.duration) and self.duration > 0):
             _fail(o, "duration", self.duration, "a finite number > 0")
-        lo, hi = self.reference.y1_domain
-        if not lo < self.y0[0] < hi:
+        ref = self.reference
+        # the test of eq. (7) itself, |v(y1)| < L1, free of round-off in y1_domain
+        if not abs(ref.L1 * math.sin(ref.theta1) + 0.5 * self.y0[0]) < ref.L1:
+            lo, hi = ref.y1_domain
             _fail(o, "y0", self.y0, f"y1 inside the reference domain ({lo:.4g}, {hi:.4g})")
 
     @property
@@ -625,30 +627,37 @@ def _keys(obj: Any, prefix: str) -> list[str]:
     return out
 
 
-def _convert(value: Any, current: Any, key: str) -> Any:
-    """Convert a command-line string to the type of the current value."""
-    if not isinstance(value, str) or isinstance(current, str):
+def _convert(value: Any, annotation: str, key: str) -> Any:
+    """Convert a command-line string to a field's declared type.
+
+    `annotation` is the field's type as written in the class (this module uses
+    postponed annotations, so it is a string such as ``"float | None"``).
+    """
+    if not isinstance(value, str):
         return value
     text = value.strip()
+    kinds = [a.strip() for a in annotation.split("|")]
+    if "None" in kinds and text.lower() == "none":
+        return None
+    kind = kinds[0]
     try:
-        if isinstance(current, (bool, np.bool_)):
+        if kind == "str":
+            return text
+        if kind == "bool":
             low = text.lower()
             if low in ("1", "true", "yes", "on"):
                 return True
             if low in ("0", "false", "no", "off"):
                 return False
             raise ValueError
-        if isinstance(current, tuple):
+        if kind == "tuple":
             return tuple(float(v) for v in text.split(","))
-        if isinstance(current, (int, np.integer)):
+        if kind == "int":
             return int(text)
-        if current is None and text.lower() == "none":
-            return None
         return float(text)
     except ValueError:
-        kind = "float" if current is None else type(current).__name__
         raise ValueError(f"{key} = {value!r} is invalid: must be of type "
-                         f"{kind}") from None
+                         f"{annotation}") from None
 
 
 def _replace_tree(obj: Any, tree: dict) -> Any:
@@ -659,7 +668,8 @@ def _replace_tree(obj: Any, tree: dict) -> Any:
             changes[name] = _replace_tree(current, sub)
         else:
             key, value = sub
-            changes[name] = _convert(value, current, key)
+            annotation = {f.name: f.type for f in dataclasses.fields(obj)}[name]
+            changes[name] = _convert(value, str(annotation), key)
     return dataclasses.replace(obj, **changes)
 
 

@@ -278,10 +278,6 @@ def test_scenario_y0_domain_follows_reference():
         Scenario("test", y0=(0.12, 0.0))
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "Scenario.__post_init__ checks y1 against BioinspiredParams.y1_domain = "
-    "2*(L1 - L1*sin(theta1)) = 0.10000000000000002 (round-off), so it accepts "
-    "y0 = (0.1, 0), where reference_forces (v = L1, sigma1 = 0) returns NaN"))
 def test_scenario_y0_on_domain_boundary_rejected():
     """y1 = 0.1 is the end of the open domain of eq. (7) for Table 2: the
     reference is NaN there, so the scenario must refuse it at construction."""
@@ -367,11 +363,6 @@ def test_with_overrides_non_strings_and_several_keys():
     np.testing.assert_allclose(new.theta_nominal, 1 / 250)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "ppfctl.params._convert takes the target type from the field's CURRENT "
-    "value, not its declared type (float | None): once m_s_nominal holds a "
-    "float, 'None' is refused ('must be of type float'), so it cannot be "
-    "reset from the command line"))
 def test_with_overrides_nominal_mass_none_string():
     """'none' resets the controller's nominal mass to the plant's."""
     scn = paper_scenario("random").with_overrides({"controller.m_s_nominal": "240"})
@@ -412,10 +403,6 @@ def test_keys_are_the_leaf_fields():
     assert len(keys) == len(set(keys))
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "ppfctl.params._convert takes the target type from the field's CURRENT "
-    "value: a float field that holds an int (paper_scenario(duration=10), or "
-    "an earlier override with 10) refuses '2.5' as 'must be of type int'"))
 def test_with_overrides_float_field_holding_int():
     """duration is a float field; a fractional string must be accepted even if
     the current value happens to be the int 10."""
