@@ -28,7 +28,8 @@ from .reference import REFERENCE_OUTPUTS
 
 __all__ = [
     "CONTROLLER_INPUTS", "PROPOSED_OUTPUTS", "PASSIVE_OUTPUTS",
-    "proposed_params", "pack_proposed", "proposed_output", "proposed_xi",
+    "proposed_params", "pack_proposed", "proposed_law", "proposed_output",
+    "proposed_xi",
     "proposed_block", "passive_output", "passive_block",
 ]
 
@@ -98,6 +99,30 @@ def _step(t, e, p, i):
 
 
 @jit
+def proposed_law(t, u, p):
+    """Eq. (13)-(18) as a tuple of scalars (the kernel of :func:`proposed_output`).
+
+    Returns ``(u, u1, u2, e1, e2, e3, xi1, xi2, xi3, eps1, eps2, eps3)`` for
+    the measurements ``u = [x1, x2, x3, x4, y1, y2]``.
+    """
+    theta = p[C_THETA]
+    z1 = u[0] - u[2]
+    z2 = u[1] - u[3]
+    e1 = z1 - u[4]
+    xi1, eps1 = _step(t, e1, p, 0)
+    u1 = -p[C_K1] * eps1
+    e2 = z2 - u[5] - u1
+    xi2, eps2 = _step(t, e2, p, 1)
+    u2 = -p[C_K2] * eps2
+    if p[C_U2_EQ16] != 0.0:
+        u2 = u2 / theta
+    e3 = u[1] - u2
+    xi3, eps3 = _step(t, e3, p, 2)
+    force = -p[C_K3] * eps3 / theta
+    return force, u1, u2, e1, e2, e3, xi1, xi2, xi3, eps1, eps2, eps3
+
+
+@jit
 def proposed_output(t, x, u, p):
     """Control force and intermediate signals of eq. (13)-(18).
 
@@ -118,33 +143,10 @@ def proposed_output(t, x, u, p):
         :data:`PROPOSED_OUTPUTS`; NaN from the first step whose
         :math:`\\xi` is outside its funnel (unless clipping).
     """
-    theta = p[C_THETA]
-    z1 = u[0] - u[2]
-    z2 = u[1] - u[3]
-    e1 = z1 - u[4]
-    xi1, eps1 = _step(t, e1, p, 0)
-    u1 = -p[C_K1] * eps1
-    e2 = z2 - u[5] - u1
-    xi2, eps2 = _step(t, e2, p, 1)
-    u2 = -p[C_K2] * eps2
-    if p[C_U2_EQ16] != 0.0:
-        u2 = u2 / theta
-    e3 = u[1] - u2
-    xi3, eps3 = _step(t, e3, p, 2)
-    force = -p[C_K3] * eps3 / theta
+    r = proposed_law(t, u, p)
     y = np.empty(12)
-    y[0] = force
-    y[1] = u1
-    y[2] = u2
-    y[3] = e1
-    y[4] = e2
-    y[5] = e3
-    y[6] = xi1
-    y[7] = xi2
-    y[8] = xi3
-    y[9] = eps1
-    y[10] = eps2
-    y[11] = eps3
+    for i in range(12):
+        y[i] = r[i]
     return y
 
 

@@ -34,11 +34,10 @@ import math
 import numpy as np
 
 from ._jit import jit
-from .controllers import passive_output, proposed_output, proposed_xi
-from .plant import plant_output, plant_update
-from .reference import reference_update
-from .roads import (bump_road_output, disturbance_output, random_road_output,
-                    random_road_update, sine_road_output, table_road_output)
+from .controllers import passive_output, proposed_law, proposed_output, proposed_xi
+from .plant import plant_accelerations, plant_output
+from .reference import reference_acceleration
+from .roads import bump_road, disturbance, random_road_rate, sine_road, table_road
 
 __all__ = ["ROAD_KINDS", "CONTROLLER_KINDS", "METHODS", "rhs", "outputs",
            "funnel_ratio", "integrate"]
@@ -55,64 +54,64 @@ OK, BREACH, STEP_UNDERFLOW, NONFINITE, MAX_STEPS, DOMAIN = 0, 1, 2, 3, 4, 5
 def _road(t, X, omega, road_kind, pw):
     """``(zr, zr_dot)`` of the road at t (random road: state X[6])."""
     if road_kind == 0:
-        xr = X[6:7]
-        ur = np.empty(1)
-        ur[0] = omega
-        y = random_road_output(t, xr, ur, pw)
-    elif road_kind == 1:
-        y = bump_road_output(t, X[0:0], X[0:0], pw)
-    elif road_kind == 2:
-        y = sine_road_output(t, X[0:0], X[0:0], pw)
-    else:
-        y = table_road_output(t, X[0:0], X[0:0], pw)
-    return y[0], y[1]
+        return X[6], random_road_rate(X[6], omega, pw)
+    if road_kind == 1:
+        return bump_road(t, pw)
+    if road_kind == 2:
+        return sine_road(t, pw)
+    return table_road(t, pw)
 
 
 @jit
-def _controller(t, X, ctrl_kind, pc):
-    """Controller output vector (``u`` first)."""
-    uc = X[0:6].copy()
+def _force(t, X, ctrl_kind, pc):
+    """Actuator force from the measured plant and reference states."""
     if ctrl_kind == 1:
-        return proposed_output(t, X[0:0], uc, pc)
-    return passive_output(t, X[0:0], uc, pc)
-
-
-@jit
-def _plant_inputs(t, X, omega, kinds, pp, pc, pw, pd):
-    yc = _controller(t, X, kinds[1], pc)
-    zr, zr_dot = _road(t, X, omega, kinds[0], pw)
-    w = disturbance_output(t, X[0:0], X[0:0], pd)[0]
-    up = np.empty(4)
-    up[0] = yc[0]
-    up[1] = zr
-    up[2] = zr_dot
-    up[3] = w
-    return up, yc
+        return proposed_law(t, X, pc)[0]
+    return 0.0
 
 
 @jit
 def rhs(t, X, omega, kinds, pp, pr, pc, pw, pd):
-    """Closed-loop state derivative; ``kinds = [road_kind, controller_kind]``."""
-    up, yc = _plant_inputs(t, X, omega, kinds, pp, pc, pw, pd)
-    dx = plant_update(t, X[0:4], up, pp)
-    ur = np.empty(1)
-    ur[0] = dx[3]  # the reference is driven by the unsprung acceleration
-    dy = reference_update(t, X[4:6], ur, pr)
+    """Closed-loop state derivative; ``kinds = [road_kind, controller_kind]``.
+
+    The signal flow of :func:`ppfctl.closed_loop`, through the blocks' own
+    kernels, without allocating intermediate arrays.
+    """
+    zr, zr_dot = _road(t, X, omega, kinds[0], pw)
+    force = _force(t, X, kinds[1], pc)
+    a_s, a_u = plant_accelerations(X, force, zr, zr_dot, disturbance(t, pd), pp)
     dX = np.empty(X.size)
-    dX[0:4] = dx
-    dX[4:6] = dy
+    dX[0] = X[1]
+    dX[1] = a_s
+    dX[2] = X[3]
+    dX[3] = a_u
+    dX[4] = X[5]
+    # the reference is driven by the unsprung acceleration (eq. 6, 8)
+    dX[5] = reference_acceleration(X[4], X[5], a_u, pr)
     if kinds[0] == 0:
-        upr = np.empty(1)
-        upr[0] = omega
-        dX[6:7] = random_road_update(t, X[6:7], upr, pw)
+        dX[6] = random_road_rate(X[6], omega, pw)
     return dX
 
 
 @jit
 def outputs(t, X, omega, kinds, pp, pr, pc, pw, pd, nout):
-    """All closed-loop outputs in the order of :func:`ppfctl.closedloop.output_labels`."""
-    up, yc = _plant_inputs(t, X, omega, kinds, pp, pc, pw, pd)
-    yp = plant_output(t, X[0:4], up, pp)
+    """All closed-loop outputs in the order of :func:`ppfctl.closedloop.output_labels`.
+
+    Built from the blocks' output functions, as python-control's interconnect
+    would.
+    """
+    zr, zr_dot = _road(t, X, omega, kinds[0], pw)
+    uc = X[0:6].copy()
+    if kinds[1] == 1:
+        yc = proposed_output(t, X[0:0], uc, pc)
+    else:
+        yc = passive_output(t, X[0:0], uc, pc)
+    up = np.empty(4)
+    up[0] = yc[0]
+    up[1] = zr
+    up[2] = zr_dot
+    up[3] = disturbance(t, pd)
+    yp = plant_output(t, X[0:4].copy(), up, pp)
     y = np.empty(nout)
     k = 0
     for v in yp:
@@ -436,24 +435,53 @@ def _radau_attempt(t, X, f, h, st, J, LUr, LUc, pivs, Q, y_old, rtol, atol, newt
     return True, Xn, fn, h * factor, nfev
 
 
+_DP_A = np.array([
+    [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [1 / 5, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [3 / 40, 9 / 40, 0.0, 0.0, 0.0, 0.0],
+    [44 / 45, -56 / 15, 32 / 9, 0.0, 0.0, 0.0],
+    [19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729, 0.0, 0.0],
+    [9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656, 0.0],
+    [35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84]])
+_DP_C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0, 1.0])
+_DP_E = np.array([71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525,
+                  -1 / 40])
+
+
 @jit
 def _dopri5_step(t, X, f0, h, omega, kinds, pp, pr, pc, pw, pd, rtol, atol):
     """One Dormand-Prince 5(4) step (FSAL); returns (X_new, f_new, err_norm)."""
-    a = (omega, kinds, pp, pr, pc, pw, pd)
-    k1 = f0
-    k2 = rhs(t + h / 5, X + h * (k1 / 5), *a)
-    k3 = rhs(t + 3 * h / 10, X + h * (3 * k1 / 40 + 9 * k2 / 40), *a)
-    k4 = rhs(t + 4 * h / 5, X + h * (44 * k1 / 45 - 56 * k2 / 15 + 32 * k3 / 9), *a)
-    k5 = rhs(t + 8 * h / 9, X + h * (19372 * k1 / 6561 - 25360 * k2 / 2187
-                                     + 64448 * k3 / 6561 - 212 * k4 / 729), *a)
-    k6 = rhs(t + h, X + h * (9017 * k1 / 3168 - 355 * k2 / 33 + 46732 * k3 / 5247
-                             + 49 * k4 / 176 - 5103 * k5 / 18656), *a)
-    Xn = X + h * (35 * k1 / 384 + 500 * k3 / 1113 + 125 * k4 / 192
-                  - 2187 * k5 / 6784 + 11 * k6 / 84)
-    k7 = rhs(t + h, Xn, *a)
-    err = h * (71 * k1 / 57600 - 71 * k3 / 16695 + 71 * k4 / 1920
-               - 17253 * k5 / 339200 + 22 * k6 / 525 - k7 / 40)
-    return Xn, k7, _rms_norm(err, X, Xn, rtol, atol)
+    n = X.size
+    K = np.empty((7, n))
+    K[0] = f0
+    Ys = np.empty(n)
+    for s in range(1, 7):
+        for j in range(n):
+            acc = 0.0
+            for m in range(s):
+                acc += _DP_A[s, m] * K[m, j]
+            Ys[j] = X[j] + h * acc
+        K[s] = rhs(t + _DP_C[s] * h, Ys, omega, kinds, pp, pr, pc, pw, pd)
+    # stage 7 was evaluated at the new solution (FSAL): Ys is X_new
+    err = np.empty(n)
+    for j in range(n):
+        acc = 0.0
+        for m in range(7):
+            acc += _DP_E[m] * K[m, j]
+        err[j] = h * acc
+    return Ys, K[6].copy(), _rms_norm(err, X, Ys, rtol, atol)
+
+
+@jit
+def _hermite(t0, x0, f0, t1, x1, f1, t):
+    """Cubic Hermite interpolation between two accepted steps (dense output)."""
+    h = t1 - t0
+    s = (t - t0) / h
+    h00 = (1 + 2 * s) * (1 - s) ** 2
+    h10 = s * (1 - s) ** 2
+    h01 = s * s * (3 - 2 * s)
+    h11 = s * s * (s - 1)
+    return h00 * x0 + h10 * h * f0 + h01 * x1 + h11 * h * f1
 
 
 @jit
@@ -469,7 +497,7 @@ def _fixed_step(method, t, X, h, omega, kinds, pp, pr, pc, pw, pd):
 
 
 @jit
-def integrate(method, stops, seg_omega, record, X0, rtol, atol, h_init, h_max,
+def integrate(method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_max,
               max_steps, clip, kinds, pp, pr, pc, pw, pd, nout):
     """Integrate the closed loop from ``stops[0]`` to ``stops[-1]``.
 
@@ -478,12 +506,15 @@ def integrate(method, stops, seg_omega, record, X0, rtol, atol, h_init, h_max,
     method : int
         Index into :data:`METHODS`.
     stops : ndarray
-        Increasing instants; no step crosses one.
+        Increasing instants; no step crosses one (input discontinuities, and
+        the output instants for methods without dense output).
     seg_omega : ndarray, same size as `stops`
         Held noise value on each interval ``[stops[i], stops[i+1])``; the last
         entry is the sample at the final instant (outputs are right-continuous).
-    record : ndarray of bool
-        Whether to store outputs at each stop.
+    t_out : ndarray
+        Output instants within ``[stops[0], stops[-1]]``, increasing. Those
+        inside a step are interpolated (cubic Hermite on the step's end values
+        and slopes); internal steps are not stored.
     X0 : ndarray
         Initial state.
     rtol, atol : float
@@ -498,8 +529,8 @@ def integrate(method, stops, seg_omega, record, X0, rtol, atol, h_init, h_max,
     Returns
     -------
     T, Y, X : ndarrays
-        Recorded times, outputs (nout, n) and states (nstates, n), truncated
-        at the last recorded instant.
+        Recorded times, outputs (nout, n) and states (nstates, n), up to the
+        last output instant reached.
     status : int
         ``OK``, ``BREACH``, ``STEP_UNDERFLOW``, ``NONFINITE``, ``MAX_STEPS``.
     t_event : float
@@ -515,10 +546,7 @@ def integrate(method, stops, seg_omega, record, X0, rtol, atol, h_init, h_max,
         ``[accepted, rejected, rhs evaluations]``.
     """
     n = X0.size
-    nrec = 0
-    for r in record:
-        if r:
-            nrec += 1
+    nrec = t_out.size
     T = np.empty(nrec)
     Y = np.empty((nout, nrec))
     XS = np.empty((n, nrec))
@@ -530,6 +558,7 @@ def integrate(method, stops, seg_omega, record, X0, rtol, atol, h_init, h_max,
     step_index = 0
     breach_t = math.nan
     breach_step = 0
+    counters = np.zeros(3, dtype=np.int64)
     worst, idx = funnel_ratio(t, X, kinds, pc)
     if worst >= 1.0:
         # Theorem 1's initial condition fails
@@ -537,12 +566,13 @@ def integrate(method, stops, seg_omega, record, X0, rtol, atol, h_init, h_max,
         breach_step = idx
         if not clip:  # there is no first sample to keep
             return T[:0], Y[:, :0], XS[:, :0], BREACH, t, idx, breach_t, breach_step, \
-                worst, np.zeros(3, dtype=np.int64)
-    if record[0]:
-        T[0] = t
-        Y[:, 0] = outputs(t, X, seg_omega[0], kinds, pp, pr, pc, pw, pd, nout)
-        XS[:, 0] = X
-        k = 1
+                worst, counters
+    tol_t = 1e-12 * max(1.0, abs(stops[-1]))
+    while k < nrec and t_out[k] <= t + tol_t:
+        T[k] = t_out[k]
+        Y[:, k] = outputs(t, X, seg_omega[0], kinds, pp, pr, pc, pw, pd, nout)
+        XS[:, k] = X
+        k += 1
     n_acc = 0
     n_rej = 0
     nfev = 0
@@ -564,6 +594,9 @@ def integrate(method, stops, seg_omega, record, X0, rtol, atol, h_init, h_max,
     Q = np.zeros((n, 3))
     y_old = np.zeros(n)
     newton_tol = max(10.0 * 2.220446049250313e-16 / rtol, min(0.03, rtol ** 0.5))
+    t_prev = t
+    X_prev = X
+    f_prev = X
     for i in range(stops.size - 1):
         t_end = stops[i + 1]
         om = seg_omega[i]
@@ -603,15 +636,31 @@ def integrate(method, stops, seg_omega, record, X0, rtol, atol, h_init, h_max,
                     nfev += 6
                 ok = _finite(Xn) and math.isfinite(err)
             if ok and err <= 1.0:
+                t_prev = t
+                X_prev = X
+                f_prev = f
                 t = t_end if hs == span else t + hs
                 X = Xn
                 n_acc += 1
-                f = fn
+                f = fn  # (stale for fixed steps, whose outputs are all stops)
                 if method == 4:
                     h = h_next
                 elif not fixed:
                     fac = 0.9 * (1.0 / max(err, 1e-10)) ** (1.0 / order)
                     h = hs * min(5.0, max(0.2, fac))
+                # outputs inside the step (dense output) and at its end
+                while k < nrec and t_out[k] <= t + tol_t:
+                    if t_out[k] >= t - tol_t:
+                        om_k = seg_omega[i + 1] if t == t_end else om
+                        Y[:, k] = outputs(t, X, om_k, kinds, pp, pr, pc, pw, pd, nout)
+                        XS[:, k] = X
+                    else:
+                        Xk = _hermite(t_prev, X_prev, f_prev, t, X, f, t_out[k])
+                        Y[:, k] = outputs(t_out[k], Xk, om, kinds, pp, pr, pc, pw, pd,
+                                          nout)
+                        XS[:, k] = Xk
+                    T[k] = t_out[k]
+                    k += 1
                 r, idx = funnel_ratio(t, X, kinds, pc)
                 if r > worst:
                     worst = r
@@ -625,21 +674,15 @@ def integrate(method, stops, seg_omega, record, X0, rtol, atol, h_init, h_max,
                         break
             else:
                 n_rej += 1
-                if fixed:
-                    r, idx = funnel_ratio(t, X, kinds, pc)
-                    status = NONFINITE
-                    step_index = idx
-                    t_event = t
-                    break
                 if method == 4:
                     h = h_next
                 elif not (ok and math.isfinite(err)):
                     h = 0.25 * hs
                 else:
                     h = hs * max(0.1, 0.9 * (1.0 / err) ** (1.0 / order))
-                if h < 1e-13 * max(1.0, abs(t)):
+                if fixed or h < 1e-13 * max(1.0, abs(t)):
                     r, idx = funnel_ratio(t, X, kinds, pc)
-                    status = STEP_UNDERFLOW
+                    status = NONFINITE if fixed else STEP_UNDERFLOW
                     step_index = idx
                     t_event = t
                     break
@@ -649,15 +692,13 @@ def integrate(method, stops, seg_omega, record, X0, rtol, atol, h_init, h_max,
                 break
         if status != OK:
             break
-        if record[i + 1]:
-            T[k] = t
-            # a held sample starts at its instant: outputs are right-continuous
-            Y[:, k] = outputs(t, X, seg_omega[i + 1], kinds, pp, pr, pc, pw, pd, nout)
-            XS[:, k] = X
-            k += 1
-    counters = np.empty(3, dtype=np.int64)
     counters[0] = n_acc
     counters[1] = n_rej
     counters[2] = nfev
+    if status == BREACH:
+        # the last sample must not be past the wall: drop those after the
+        # last accepted step before the breach
+        while k > 0 and T[k - 1] > t_prev + tol_t:
+            k -= 1
     return T[:k], Y[:, :k], XS[:, :k], status, t_event, step_index, breach_t, \
         breach_step, worst, counters

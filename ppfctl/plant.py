@@ -21,7 +21,8 @@ from .params import SuspensionParams
 
 __all__ = [
     "PLANT_STATES", "PLANT_INPUTS", "PLANT_OUTPUTS", "plant_params",
-    "pack_plant", "plant_forces", "plant_update", "plant_output", "plant_block",
+    "pack_plant", "plant_forces", "plant_accelerations", "plant_update",
+    "plant_output", "plant_block",
 ]
 
 PLANT_STATES = ("x1", "x2", "x3", "x4")
@@ -68,6 +69,18 @@ def plant_forces(x, zr, zr_dot, p):
 
 
 @jit
+def plant_accelerations(x, force, zr, zr_dot, w, p):
+    """:math:`(\\ddot z_s, \\ddot z_u)` of eq. (1)-(2) with disturbance ``w`` on the sprung mass.
+
+    :math:`m_s\\ddot z_s = -F_d - F_s + u + m_s w`,
+    :math:`m_u\\ddot z_u = F_d + F_s - F_t - F_b - u`. The scalar kernel of
+    :func:`plant_update`, called directly by the fast engine.
+    """
+    fs, fd, ft, fb = plant_forces(x, zr, zr_dot, p)
+    return (-fd - fs + force) / p[M_S] + w, (fd + fs - ft - fb - force) / p[M_U]
+
+
+@jit
 def plant_update(t, x, u, p):
     """State derivative of eq. (2), plus the disturbance ``w`` on the sprung mass.
 
@@ -82,20 +95,20 @@ def plant_update(t, x, u, p):
     p : ndarray
         Packed parameters (:func:`pack_plant`).
     """
-    fs, fd, ft, fb = plant_forces(x, u[1], u[2], p)
+    a_s, a_u = plant_accelerations(x, u[0], u[1], u[2], u[3], p)
     dx = np.empty(4)
     dx[0] = x[1]
-    dx[1] = (-fd - fs + u[0]) / p[M_S] + u[3]
+    dx[1] = a_s
     dx[2] = x[3]
-    dx[3] = (fd + fs - ft - fb - u[0]) / p[M_U]
+    dx[3] = a_u
     return dx
 
 
 @jit
 def plant_output(t, x, u, p):
-    """Outputs :data:`PLANT_OUTPUTS` (accelerations from :func:`plant_update`)."""
+    """Outputs :data:`PLANT_OUTPUTS` (accelerations from :func:`plant_accelerations`)."""
     fs, fd, ft, fb = plant_forces(x, u[1], u[2], p)
-    dx = plant_update(t, x, u, p)
+    a_s, a_u = plant_accelerations(x, u[0], u[1], u[2], u[3], p)
     y = np.empty(12)
     y[0] = x[0]
     y[1] = x[1]
@@ -103,8 +116,8 @@ def plant_output(t, x, u, p):
     y[3] = x[3]
     y[4] = x[0] - x[2]
     y[5] = x[1] - x[3]
-    y[6] = dx[1]
-    y[7] = dx[3]
+    y[6] = a_s
+    y[7] = a_u
     y[8] = fs
     y[9] = fd
     y[10] = ft + fb

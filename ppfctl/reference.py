@@ -22,25 +22,38 @@ from .params import BioinspiredParams
 __all__ = [
     "REFERENCE_STATES", "REFERENCE_INPUTS", "REFERENCE_OUTPUTS",
     "reference_params", "pack_reference", "reference_forces",
-    "reference_update", "reference_output", "reference_block",
+    "reference_acceleration", "reference_update", "reference_output",
+    "reference_block",
 ]
 
 REFERENCE_STATES = ("y1", "y2")
 REFERENCE_INPUTS = ("a_base",)
 REFERENCE_OUTPUTS = ("y1", "y2")
 
-_FIELDS = ("M", "k_v", "k_h", "L1", "L2", "theta1", "theta2", "mu1", "mu2", "n_x")
-R_M, R_KV, R_KH, R_L1, R_L2, R_TH1, R_TH2, R_MU1, R_MU2, R_NX = range(10)
+_FIELDS = ("M", "k_v", "k_h", "L1", "L2", "theta1", "mu1", "mu2", "n_x")
+# packed: the fields, then the geometry derived from them (so that a changed
+# theta1 in a params dict cannot leave a stale theta2 behind)
+R_M, R_KV, R_KH, R_L1, R_L2, R_TH1, R_MU1, R_MU2, R_NX, R_V0, R_C0 = range(11)
 
 
 def reference_params(p: BioinspiredParams, prefix: str = "reference") -> dict:
-    """Block parameters of `p` (with the derived :math:`\\theta_2`)."""
+    """Block parameters of `p` (:math:`\\theta_2` is derived when packing)."""
     return {f"{prefix}.{f}": getattr(p, f) for f in _FIELDS}
 
 
 def pack_reference(params: Mapping, prefix: str = "reference") -> np.ndarray:
-    """Packed parameter vector read from a python-control ``params`` dict."""
-    return np.array([params[f"{prefix}.{f}"] for f in _FIELDS], dtype=float)
+    """Packed parameter vector read from a python-control ``params`` dict.
+
+    Appends :math:`v_0 = L_1\\sin\\theta_1` and
+    :math:`L_1\\cos\\theta_1 + L_2\\cos\\theta_2` with
+    :math:`\\theta_2 = \\arcsin(L_1\\sin\\theta_1/L_2)` (NOTES 4).
+    """
+    v = [float(params[f"{prefix}.{f}"]) for f in _FIELDS]
+    L1, L2, th1 = v[R_L1], v[R_L2], v[R_TH1]
+    v0 = L1 * math.sin(th1)
+    th2 = math.asin(v0 / L2)
+    v += [v0, L1 * math.cos(th1) + L2 * math.cos(th2)]
+    return np.array(v, dtype=float)
 
 
 @jit
@@ -53,13 +66,12 @@ def reference_forces(y1, y2, p):
     """
     L1 = p[R_L1]
     L2 = p[R_L2]
-    v = L1 * math.sin(p[R_TH1]) + 0.5 * y1
+    v = p[R_V0] + 0.5 * y1
     if not abs(v) < L1:
         return math.nan, math.nan, math.nan, math.nan
     s1 = math.sqrt(L1 * L1 - v * v)
     s2 = math.sqrt(L2 * L2 - v * v)
-    h1 = 0.5 * p[R_KH] * (L1 * math.cos(p[R_TH1]) + L2 * math.cos(p[R_TH2]) - s1 - s2) \
-        * (v / s1 + v / s2)
+    h1 = 0.5 * p[R_KH] * (p[R_C0] - s1 - s2) * (v / s1 + v / s2)
     h2 = 0.5 / s1 + 0.5 / s2
     f = h1 + p[R_KV] * y1
     g = p[R_MU1] * y2 + p[R_MU2] * p[R_NX] * h2 * y2
@@ -67,12 +79,18 @@ def reference_forces(y1, y2, p):
 
 
 @jit
+def reference_acceleration(y1, y2, a_base, p):
+    """:math:`\\dot y_2 = -(f(y_1) + g(y_1, y_2))/M - \\ddot z_u` of eq. (8)."""
+    f, g, h1, h2 = reference_forces(y1, y2, p)
+    return -(f + g) / p[R_M] - a_base
+
+
+@jit
 def reference_update(t, y, u, p):
     """State derivative of eq. (8); ``u = [a_base]``."""
-    f, g, h1, h2 = reference_forces(y[0], y[1], p)
     dy = np.empty(2)
     dy[0] = y[1]
-    dy[1] = -(f + g) / p[R_M] - u[0]
+    dy[1] = reference_acceleration(y[0], y[1], u[0], p)
     return dy
 
 

@@ -29,6 +29,7 @@ __all__ = [
     "disturbance_params", "random_road_update", "random_road_output",
     "held_noise_output", "bump_road_output", "sine_road_output",
     "table_road_output", "disturbance_output", "road_profile",
+    "random_road_rate", "bump_road", "sine_road", "table_road", "disturbance",
 ]
 
 ROAD_OUTPUTS = ("zr", "zr_dot")
@@ -141,10 +142,16 @@ def read_road_csv(path: str | os.PathLike, speed_kmh: float | None = None
 # Block functions (plain, compiled by numba when available)
 # --------------------------------------------------------------------------
 @jit
+def random_road_rate(zr, omega, p):
+    """Eq. (56): :math:`\\dot z_r = -a z_r + b\\,\\omega`; ``p = [a, b]``."""
+    return -p[0] * zr + p[1] * omega
+
+
+@jit
 def random_road_update(t, x, u, p):
-    """Eq. (56): :math:`\\dot z_r = -a z_r + b\\,\\omega`; ``p = [a, b]``, ``u = [omega]``."""
+    """State derivative of the random road; ``u = [omega]``."""
     dx = np.empty(1)
-    dx[0] = -p[0] * x[0] + p[1] * u[0]
+    dx[0] = random_road_rate(x[0], u[0], p)
     return dx
 
 
@@ -153,7 +160,7 @@ def random_road_output(t, x, u, p):
     """``[zr, zr_dot]`` of the random road."""
     y = np.empty(2)
     y[0] = x[0]
-    y[1] = -p[0] * x[0] + p[1] * u[0]
+    y[1] = random_road_rate(x[0], u[0], p)
     return y
 
 
@@ -169,43 +176,73 @@ def held_noise_output(t, x, u, p):
 
 
 @jit
-def bump_road_output(t, x, u, p):
-    """Eq. (58): ``p = [alpha / divisor, V (m/s), l (m)]``."""
-    y = np.zeros(2)
+def bump_road(t, p):
+    """Eq. (58) ``(zr, zr_dot)``: ``p = [alpha / divisor, V (m/s), l (m)]``."""
     w = 2.0 * math.pi * p[1] / p[2]
     if 0.0 <= t <= p[2] / p[1]:
-        y[0] = p[0] * (1.0 - math.cos(w * t))
-        y[1] = p[0] * w * math.sin(w * t)
+        return p[0] * (1.0 - math.cos(w * t)), p[0] * w * math.sin(w * t)
+    return 0.0, 0.0
+
+
+@jit
+def sine_road(t, p):
+    """Sec. 4.3 ``(zr, zr_dot)`` of :math:`z_r = A\\sin 2\\pi f t`; ``p = [A, f]``."""
+    w = 2.0 * math.pi * p[1]
+    return p[0] * math.sin(w * t), p[0] * w * math.cos(w * t)
+
+
+@jit
+def table_road(t, p):
+    """Measured profile ``(zr, zr_dot)``: ``p = [n, t_0.., zr_0.., zr_dot_0..]``, linear interpolation."""
+    n = int(p[0])
+    ts = p[1:1 + n]
+    return (np.interp(t, ts, p[1 + n:1 + 2 * n]),
+            np.interp(t, ts, p[1 + 2 * n:1 + 3 * n]))
+
+
+@jit
+def disturbance(t, p):
+    """Table 5: :math:`w = g(a_1\\sin 2\\pi f_1 t + a_2\\sin 2\\pi f_2 t)`; ``p = [g, a1, f1, a2, f2]``."""
+    if p[0] == 0.0:
+        return 0.0
+    return p[0] * (p[1] * math.sin(2.0 * math.pi * p[2] * t)
+                   + p[3] * math.sin(2.0 * math.pi * p[4] * t))
+
+
+@jit
+def _pair(a, b):
+    y = np.empty(2)
+    y[0] = a
+    y[1] = b
     return y
+
+
+@jit
+def bump_road_output(t, x, u, p):
+    """Block output ``[zr, zr_dot]`` of :func:`bump_road`."""
+    zr, zd = bump_road(t, p)
+    return _pair(zr, zd)
 
 
 @jit
 def sine_road_output(t, x, u, p):
-    """Sec. 4.3: :math:`z_r = A\\sin 2\\pi f t`; ``p = [A, f]``."""
-    w = 2.0 * math.pi * p[1]
-    y = np.empty(2)
-    y[0] = p[0] * math.sin(w * t)
-    y[1] = p[0] * w * math.cos(w * t)
-    return y
+    """Block output ``[zr, zr_dot]`` of :func:`sine_road`."""
+    zr, zd = sine_road(t, p)
+    return _pair(zr, zd)
 
 
 @jit
 def table_road_output(t, x, u, p):
-    """Measured profile: ``p = [n, t_0..t_{n-1}, zr_0.., zr_dot_0..]``, linear interpolation."""
-    n = int(p[0])
-    ts = p[1:1 + n]
-    y = np.empty(2)
-    y[0] = np.interp(t, ts, p[1 + n:1 + 2 * n])
-    y[1] = np.interp(t, ts, p[1 + 2 * n:1 + 3 * n])
-    return y
+    """Block output ``[zr, zr_dot]`` of :func:`table_road`."""
+    zr, zd = table_road(t, p)
+    return _pair(zr, zd)
 
 
 @jit
 def disturbance_output(t, x, u, p):
-    """Table 5: :math:`w = g(a_1\\sin 2\\pi f_1 t + a_2\\sin 2\\pi f_2 t)`; ``p = [g, a1, f1, a2, f2]``."""
+    """Block output ``[w]`` of :func:`disturbance`."""
     y = np.empty(1)
-    y[0] = p[0] * (p[1] * math.sin(2.0 * math.pi * p[2] * t)
-                   + p[3] * math.sin(2.0 * math.pi * p[4] * t))
+    y[0] = disturbance(t, p)
     return y
 
 

@@ -159,8 +159,17 @@ def resolve_scenario(scenario: Scenario | str = "random", *,
     return scn
 
 
-def _grid(scn: Scenario, output_dt: float):
-    """Output instants, integration stops, their held noise values, record flags."""
+#: Methods whose steps may cross output instants (cubic Hermite dense output).
+_DENSE = ("dopri5",)
+
+
+def _grid(scn: Scenario, output_dt: float, dense: bool):
+    """Output instants, integration stops and the held noise value on each interval.
+
+    The stops are the input discontinuities (hold instants of the random road,
+    the end of the bump, the samples of a file road) and, unless `dense`, the
+    output instants as well.
+    """
     T = scn.duration
     n = int(math.floor(T / output_dt + 1e-9))
     t_out = np.arange(n + 1) * output_dt
@@ -176,23 +185,15 @@ def _grid(scn: Scenario, output_dt: float):
     elif isinstance(road, FileRoad):
         breaks = road.t
     breaks = breaks[(breaks > 0) & (breaks < T)]
-    allt = np.concatenate((t_out, breaks))
-    order = np.argsort(allt, kind="stable")
-    allt = allt[order]
-    is_out = np.concatenate((np.ones(t_out.size, bool), np.zeros(breaks.size, bool)))[order]
-    # merge instants closer than round-off; an output instant wins
-    keep = np.ones(allt.size, bool)
-    tol = 1e-11 * max(1.0, T)
-    for i in range(1, allt.size):
-        if allt[i] - allt[i - 1] <= tol:
-            if is_out[i]:
-                is_out[i - 1] = True
-            keep[i] = False
-    stops, record = allt[keep], is_out[keep]
-    # held noise value on each interval
+    base = t_out if not dense else np.array([0.0, T])
+    stops = np.sort(np.concatenate((base, breaks)))
+    # merge instants closer than round-off (an output instant on a hold instant)
+    keep = np.ones(stops.size, bool)
+    keep[1:] = np.diff(stops) > 1e-11 * max(1.0, T)
+    stops = stops[keep]
+    stops[-1] = T
     if isinstance(road, RandomRoad):
-        params = loop_params("passive", scn)
-        omega = params["noise.p"][1:]
+        omega = loop_params("passive", scn)["noise.p"][1:]
         # the midpoint of each interval picks its sample robustly; the final
         # instant gets the sample that starts there
         idx = np.append((0.5 * (stops[:-1] + stops[1:]) / road.hold_time).astype(int),
@@ -200,7 +201,7 @@ def _grid(scn: Scenario, output_dt: float):
         seg = omega[np.minimum(idx, omega.size - 1)]
     else:
         seg = np.zeros(stops.size)
-    return t_out, stops, np.ascontiguousarray(seg, dtype=float), record
+    return t_out, stops, np.ascontiguousarray(seg, dtype=float)
 
 
 def _packed(controller: str, scn: Scenario):
@@ -344,14 +345,14 @@ def simulate(scenario: Scenario | str = "random", controller: str = "proposed", 
     if engine == "control":
         return _simulate_control(scn, controller, X0, labels, slabels, rtol, atol,
                                  output_dt, h_max)
-    t_out, stops, seg, record = _grid(scn, output_dt)
+    t_out, stops, seg = _grid(scn, output_dt, dense=method in _DENSE)
     kinds, pp, pr, pc, pw, pd = _packed(controller, scn)
     clip = controller == "proposed" and scn.controller.on_breach == "clip"
     h0 = h if h is not None else (1e-4 if method == "dopri5" else 1e-5)
     hmax = math.inf if h_max is None else h_max
     t0 = time.perf_counter()
     T, Y, XS, status, t_event, step_index, breach_t, breach_step, worst, counters = \
-        _ig.integrate(_ig.METHODS[method], stops, seg, record, X0, float(rtol),
+        _ig.integrate(_ig.METHODS[method], stops, seg, t_out, X0, float(rtol),
                       float(atol), float(h0), float(hmax), int(max_steps), clip, kinds,
                       pp, pr, pc, pw, pd, len(labels))
     wall = time.perf_counter() - t0
@@ -373,8 +374,16 @@ def simulate(scenario: Scenario | str = "random", controller: str = "proposed", 
 
 def _simulate_control(scn, controller, X0, labels, slabels, rtol, atol, output_dt,
                       h_max):
-    """python-control's path: ``input_output_response`` on the interconnect."""
-    sys = closed_loop(controller, scn)
+    """python-control's path: ``input_output_response`` on the interconnect.
+
+    A breach is located by a terminal ``solve_ivp`` event on the unclipped
+    funnel ratio; meanwhile the controller block clips xi, so that a trial
+    stage beyond the wall cannot put NaN into python-control's static loop
+    (which would raise "algebraic loop detected").
+    """
+    stop_at_wall = controller == "proposed" and scn.controller.on_breach == "stop"
+    sim_scn = scn.with_overrides({"controller.on_breach": "clip"}) if stop_at_wall else scn
+    sys = closed_loop(controller, sim_scn)
     n = int(math.floor(scn.duration / output_dt + 1e-9))
     T = np.arange(n + 1) * output_dt
     if scn.duration - T[-1] > 1e-12:
@@ -384,11 +393,25 @@ def _simulate_control(scn, controller, X0, labels, slabels, rtol, atol, output_d
         kw["max_step"] = h_max
     elif isinstance(scn.road, RandomRoad):
         kw["max_step"] = scn.road.hold_time  # do not step over a whole held sample
+    if stop_at_wall:
+        pc = pack_proposed(loop_params(controller, scn))
+        calls = []  # (|g|, t, step) of every evaluation: the root is the event
+
+        def wall(t, x):
+            r = _ig.proposed_xi(float(t), np.asarray(x[:6], dtype=float), pc)
+            i = int(np.argmax(r))
+            g = 1.0 - float(r[i]) if math.isfinite(r[i]) else -1.0
+            calls.append((abs(g), float(t), i + 1))
+            return g
+        wall.terminal = True
+        wall.direction = -1
+        kw["events"] = [wall]
     ivp = "RK45" if controller == "passive" else "Radau"
     t0 = time.perf_counter()
     with np.errstate(invalid="ignore", divide="ignore"):
         resp = control.input_output_response(
-            sys, T, 0.0, X0, solve_ivp_method=ivp, solve_ivp_kwargs=kw, return_x=True)
+            sys, T, 0.0, X0, solve_ivp_method=ivp, solve_ivp_kwargs=kw, return_x=True,
+            ignore_errors=True)
     wall = time.perf_counter() - t0
     Y = np.atleast_2d(resp.outputs)
     XS = np.atleast_2d(resp.states)
@@ -414,6 +437,11 @@ def _simulate_control(scn, controller, X0, labels, slabels, rtol, atol, output_d
             step = int(np.argmax(R[:, k])) + 1
             breach = {"signal": f"xi{step}", "time": float(tt[k])}
             message = f"funnel breach: xi{step} left (-delta_L, delta_U) at t = {tt[k]:.6g} s"
+    if stop_at_wall and breach is None and resp.success and tt.size < T.size:
+        # the terminal event fired: its time is the evaluation nearest the root
+        _, t_ev, step = min(c for c in calls if c[1] >= tt[-1])
+        breach = {"signal": f"xi{step}", "time": t_ev}
+        message = f"funnel breach: xi{step} left (-delta_L, delta_U) at t = {t_ev:.6g} s"
     k_end = int(np.argmax(bad)) if np.any(bad) else tt.size
     completed = bool(resp.success) and k_end == tt.size and tt.size == T.size
     if completed:

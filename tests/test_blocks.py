@@ -45,18 +45,42 @@ def test_h1_zero_at_rest_with_derived_theta2(L1, L2, theta1):
                                0.0, atol=1e-12)
 
 
-def test_h1_nonzero_with_wrong_theta2():
-    """The check above is sensitive: any other theta2 pre-stresses the spring."""
-    prm = reference_params(BioinspiredParams())
-    prm["reference.theta2"] = 0.3
-    _, _, h1, _ = reference_forces(0.0, 0.0, pack_reference(prm))
-    assert abs(h1) > 0.1
+def _eq7_by_hand(y1, y2, ref):
+    """f, g, h1, h2 of eq. (7)-(8) with theta2 = asin(L1 sin(theta1) / L2)."""
+    th2 = math.asin(ref.L1 * math.sin(ref.theta1) / ref.L2)
+    v = ref.L1 * math.sin(ref.theta1) + y1 / 2
+    s1 = math.sqrt(ref.L1 ** 2 - v ** 2)
+    s2 = math.sqrt(ref.L2 ** 2 - v ** 2)
+    h1 = ref.k_h / 2 * (ref.L1 * math.cos(ref.theta1) + ref.L2 * math.cos(th2)
+                        - s1 - s2) * (v / s1 + v / s2)
+    h2 = 1 / (2 * s1) + 1 / (2 * s2)
+    return h1 + ref.k_v * y1, ref.mu1 * y2 + ref.mu2 * ref.n_x * h2 * y2, h1, h2
 
 
-def test_reference_block_params_carry_theta2():
-    """The block's parameter dict holds the derived theta2 = asin(0.25)."""
-    blk = reference_block()
-    assert blk.params["reference.theta2"] == math.asin(0.25)
+@pytest.mark.parametrize("ref", [BioinspiredParams(),
+                                 BioinspiredParams(L1=0.1, L2=0.3, theta1=0.8,
+                                                   n_x=2.0, k_h=900.0)])
+@pytest.mark.parametrize("y1, y2", [(-0.15, 0.3), (-0.05, -1.0), (0.03, 0.1),
+                                    (0.05, 0.0)])
+def test_reference_forces_match_eq7(ref, y1, y2):
+    """Away from rest the forces follow eq. (7) evaluated by hand (with the
+    derived theta2); h1 is clearly non-zero there, so the h1(0) = 0 check
+    above is not trivially satisfied."""
+    p = pack_reference(reference_params(ref))
+    got = reference_forces(y1, y2, p)
+    np.testing.assert_allclose(got, _eq7_by_hand(y1, y2, ref), rtol=1e-12, atol=1e-12)
+    assert abs(got[2]) > 1e-3
+
+
+@pytest.mark.parametrize("ref", [BioinspiredParams(), BioinspiredParams(theta1=0.7)])
+def test_reference_block_dynamics(ref):
+    """The python-control block integrates eq. (8): y = 0 is an equilibrium
+    without base motion, and at another point dy2 = -(f + g)/M - a_base."""
+    blk = reference_block(ref)
+    np.testing.assert_allclose(blk.dynamics(0.0, [0.0, 0.0], [0.0]), 0.0, atol=1e-12)
+    f, g, _, _ = _eq7_by_hand(0.04, -0.2, ref)
+    np.testing.assert_allclose(blk.dynamics(0.0, [0.04, -0.2], [1.5]),
+                               [-0.2, -(f + g) / ref.M - 1.5], rtol=1e-12)
 
 
 @pytest.mark.parametrize("y1", [0.1, 0.2, -0.3, -0.5])
