@@ -34,12 +34,12 @@ import math
 import numpy as np
 
 from ._jit import jit
-from .controllers import passive_output, proposed_law, proposed_output, proposed_xi
-from .plant import plant_accelerations, plant_output
+from .controllers import proposed_law, proposed_xi
+from .plant import G, M_S, M_U, plant_accelerations, plant_forces
 from .reference import reference_acceleration
 from .roads import bump_road, disturbance, random_road_rate, sine_road, table_road
 
-__all__ = ["ROAD_KINDS", "CONTROLLER_KINDS", "METHODS", "rhs", "outputs",
+__all__ = ["ROAD_KINDS", "CONTROLLER_KINDS", "METHODS", "rhs", "outputs", "outputs_into",
            "funnel_ratio", "integrate"]
 
 ROAD_KINDS = {"random": 0, "bump": 1, "sine": 2, "file": 3}
@@ -94,41 +94,52 @@ def rhs(t, X, omega, kinds, pp, pr, pc, pw, pd):
 
 
 @jit
-def outputs(t, X, omega, kinds, pp, pr, pc, pw, pd, nout):
-    """All closed-loop outputs in the order of :func:`ppfctl.closedloop.output_labels`.
-
-    Built from the blocks' output functions, as python-control's interconnect
-    would.
-    """
+def outputs_into(y, t, X, omega, kinds, pp, pr, pc, pw, pd):
+    """Fill ``y`` with all closed-loop outputs, in the order of
+    :func:`ppfctl.closedloop.output_labels`, from the blocks' kernels
+    (the quantities of :func:`~ppfctl.plant.plant_output`,
+    :func:`~ppfctl.controllers.proposed_output` and the road blocks)."""
     zr, zr_dot = _road(t, X, omega, kinds[0], pw)
-    uc = X[0:6].copy()
+    w = disturbance(t, pd)
     if kinds[1] == 1:
-        yc = proposed_output(t, X[0:0], uc, pc)
+        c = proposed_law(t, X, pc)
+        force = c[0]
     else:
-        yc = passive_output(t, X[0:0], uc, pc)
-    up = np.empty(4)
-    up[0] = yc[0]
-    up[1] = zr
-    up[2] = zr_dot
-    up[3] = disturbance(t, pd)
-    yp = plant_output(t, X[0:4].copy(), up, pp)
-    y = np.empty(nout)
-    k = 0
-    for v in yp:
-        y[k] = v
+        force = 0.0
+    fs, fd, ft, fb = plant_forces(X, zr, zr_dot, pp)
+    a_s, a_u = plant_accelerations(X, force, zr, zr_dot, w, pp)
+    for j in range(4):
+        y[j] = X[j]
+    y[4] = X[0] - X[2]
+    y[5] = X[1] - X[3]
+    y[6] = a_s
+    y[7] = a_u
+    y[8] = fs
+    y[9] = fd
+    y[10] = ft + fb
+    y[11] = (ft + fb) / ((pp[M_S] + pp[M_U]) * pp[G])
+    y[12] = X[4]
+    y[13] = X[5]
+    k = 14
+    if kinds[1] == 1:
+        for j in range(12):
+            y[k + j] = c[j]
+        k += 12
+    else:
+        y[k] = 0.0
         k += 1
-    y[k] = X[4]
-    y[k + 1] = X[5]
-    k += 2
-    for v in yc:
-        y[k] = v
-        k += 1
-    y[k] = up[1]
-    y[k + 1] = up[2]
-    y[k + 2] = up[3]
-    k += 3
+    y[k] = zr
+    y[k + 1] = zr_dot
+    y[k + 2] = w
     if kinds[0] == 0:
-        y[k] = omega
+        y[k + 3] = omega
+
+
+@jit
+def outputs(t, X, omega, kinds, pp, pr, pc, pw, pd, nout):
+    """All closed-loop outputs as a new array (see :func:`outputs_into`)."""
+    y = np.empty(nout)
+    outputs_into(y, t, X, omega, kinds, pp, pr, pc, pw, pd)
     return y
 
 
@@ -473,15 +484,16 @@ def _dopri5_step(t, X, f0, h, omega, kinds, pp, pr, pc, pw, pd, rtol, atol):
 
 
 @jit
-def _hermite(t0, x0, f0, t1, x1, f1, t):
+def _hermite_into(out, t0, x0, f0, t1, x1, f1, t):
     """Cubic Hermite interpolation between two accepted steps (dense output)."""
     h = t1 - t0
     s = (t - t0) / h
     h00 = (1 + 2 * s) * (1 - s) ** 2
-    h10 = s * (1 - s) ** 2
+    h10 = s * (1 - s) ** 2 * h
     h01 = s * s * (3 - 2 * s)
-    h11 = s * s * (s - 1)
-    return h00 * x0 + h10 * h * f0 + h01 * x1 + h11 * h * f1
+    h11 = s * s * (s - 1) * h
+    for j in range(out.size):
+        out[j] = h00 * x0[j] + h10 * f0[j] + h01 * x1[j] + h11 * f1[j]
 
 
 @jit
@@ -568,9 +580,12 @@ def integrate(method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_max,
             return T[:0], Y[:, :0], XS[:, :0], BREACH, t, idx, breach_t, breach_step, \
                 worst, counters
     tol_t = 1e-12 * max(1.0, abs(stops[-1]))
+    yk = np.empty(nout)
+    xk = np.empty(n)
     while k < nrec and t_out[k] <= t + tol_t:
         T[k] = t_out[k]
-        Y[:, k] = outputs(t, X, seg_omega[0], kinds, pp, pr, pc, pw, pd, nout)
+        outputs_into(yk, t, X, seg_omega[0], kinds, pp, pr, pc, pw, pd)
+        Y[:, k] = yk
         XS[:, k] = X
         k += 1
     n_acc = 0
@@ -652,13 +667,13 @@ def integrate(method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_max,
                 while k < nrec and t_out[k] <= t + tol_t:
                     if t_out[k] >= t - tol_t:
                         om_k = seg_omega[i + 1] if t == t_end else om
-                        Y[:, k] = outputs(t, X, om_k, kinds, pp, pr, pc, pw, pd, nout)
+                        outputs_into(yk, t, X, om_k, kinds, pp, pr, pc, pw, pd)
                         XS[:, k] = X
                     else:
-                        Xk = _hermite(t_prev, X_prev, f_prev, t, X, f, t_out[k])
-                        Y[:, k] = outputs(t_out[k], Xk, om, kinds, pp, pr, pc, pw, pd,
-                                          nout)
-                        XS[:, k] = Xk
+                        _hermite_into(xk, t_prev, X_prev, f_prev, t, X, f, t_out[k])
+                        outputs_into(yk, t_out[k], xk, om, kinds, pp, pr, pc, pw, pd)
+                        XS[:, k] = xk
+                    Y[:, k] = yk
                     T[k] = t_out[k]
                     k += 1
                 r, idx = funnel_ratio(t, X, kinds, pc)

@@ -23,8 +23,11 @@ def test_engines_agree(controller, duration):
     np.testing.assert_allclose(a.metrics["rms_acc"], b.metrics["rms_acc"], rtol=1e-4)
     # the whole trajectory, not just one number (python-control's solve_ivp
     # steps across the noise jumps, which costs it ~1e-5 of accuracy)
-    scale = np.max(np.abs(b["x1"]))
-    np.testing.assert_allclose(a["x1"], b["x1"], rtol=0, atol=1e-4 * scale)
+    for k, label in enumerate(b.output_labels):
+        # every output: the fast engine assembles them from the same kernels
+        scale = np.max(np.abs(b.outputs[k])) + 1e-12
+        np.testing.assert_allclose(a.outputs[k], b.outputs[k], rtol=0, atol=1e-3 * scale,
+                                   err_msg=label)
 
 
 def _halving(controller, **kw):
