@@ -299,3 +299,18 @@ def test_console_script_json(tmp_path):
     assert s["completed"] is True
     assert s["t_end"] == pytest.approx(0.5, abs=1e-12)
     assert list(tmp_path.iterdir()) == []
+
+
+def test_installed_package_reproduces(tmp_path):
+    """``ppfctl reproduce`` from the installed package (run outside the source
+    tree, so the package data must have been installed with it)."""
+    exe = shutil.which("ppfctl")
+    assert exe is not None, "console script 'ppfctl' is not on PATH"
+    out = tmp_path / "rep"
+    proc = subprocess.run([exe, "reproduce", "table3", "--seeds", "1", "--duration",
+                           "0.5", "--out", str(out), "--json"],
+                          capture_output=True, text=True, cwd=tmp_path, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    rows = json.loads(proc.stdout)["table3"]
+    assert [r["paper"] for r in rows] == [0.116, 0.164, 0.2009, 0.2593]
+    assert (out / "report.md").is_file()
