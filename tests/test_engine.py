@@ -147,3 +147,42 @@ def test_simulate_rejects_bad_input(kwargs, match):
 def test_seed_on_deterministic_road_rejected():
     with pytest.raises(ValueError, match="seed"):
         ppfctl.simulate("bump", "passive", seed=3)
+
+
+def _file_scenario():
+    from ppfctl.params import FileRoad, paper_scenario
+    import dataclasses
+    t = np.linspace(0.0, 0.5, 501)
+    road = FileRoad(t=t, zr=0.01 * np.sin(2 * np.pi * 3 * t))
+    return dataclasses.replace(paper_scenario("random"), name="file", road=road)
+
+
+# the paper's bump/sine sets violate Theorem 1 at t = 0; a wider rho_2 admits them
+_VALID_IC = {"controller.ppf2.rho0": 2.0}
+
+
+@pytest.mark.parametrize("road", ["random", "bump", "sine", "file"])
+@pytest.mark.parametrize("controller", ["passive", "proposed"])
+def test_engines_agree_on_every_block_combination(road, controller):
+    """Both engines on every road block x controller block (0.2 s each).
+
+    With rho_2 widened the bump and sine runs still breach xi3 after 46 ms:
+    both engines must then agree on the signal and the time, and on the
+    trajectory up to it."""
+    scn = _file_scenario() if road == "file" else road
+    ov = _VALID_IC if (controller == "proposed" and road in ("bump", "sine")) else None
+    kw = dict(duration=0.2, rtol=1e-8, atol=1e-11, overrides=ov)
+    a = ppfctl.simulate(scn, controller, **kw)
+    b = ppfctl.simulate(scn, controller, engine="control", **kw)
+    assert a.completed == b.completed, (a.message, b.message)
+    if not a.completed:
+        assert a.funnel_breach["signal"] == b.funnel_breach["signal"]
+        assert a.funnel_breach["time"] == pytest.approx(b.funnel_breach["time"], rel=1e-2)
+    assert a.output_labels == b.output_labels
+    m = min(a.time.size, b.time.size)
+    assert m > 10
+    np.testing.assert_allclose(a.time[:m], b.time[:m])
+    for k, label in enumerate(b.output_labels):
+        scale = np.max(np.abs(b.outputs[k, :m])) + 1e-12
+        np.testing.assert_allclose(a.outputs[k, :m], b.outputs[k, :m], rtol=0,
+                                   atol=2e-3 * scale, err_msg=label)
