@@ -1,4 +1,4 @@
-"""Command-line interface: ``ppfctl simulate`` and ``ppfctl reproduce``.
+"""Command-line interface: ``ppfctl simulate``, ``ppfctl sweep`` and ``ppfctl reproduce``.
 
 Every invalid value is reported on one line naming the flag or parameter and
 the rule, with exit status 2, before anything is simulated or written.
@@ -120,6 +120,28 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--json", action="store_true", help="print one JSON object")
     s.add_argument("--out", metavar="DIR", help="write timeseries.csv and run.png")
 
+    w = sub.add_parser("sweep", help="run a resumable grid of runs, one CSV row each")
+    w.add_argument("--param", action="append", default=[], metavar="KEY=RANGE",
+                   help="swept parameter, inclusive start:stop:step or a,b,c, e.g. "
+                        "plant.m_s=210:270:10 (repeatable)")
+    w.add_argument("--speeds", default="100", metavar="LIST",
+                   help="speeds [km/h], e.g. 20,40,60,100 or 20:100:20")
+    w.add_argument("--seeds", default="0", metavar="RANGE", help="seeds, e.g. 0:99")
+    w.add_argument("--controller", default="passive", metavar="LIST",
+                   help="comma-separated: " + ",".join(CONTROLLERS))
+    w.add_argument("--scenario", choices=("random", "bump", "sine"), default="random")
+    w.add_argument("--duration", type=_positive_float("--duration"), default=50.0,
+                   metavar="S")
+    w.add_argument("--disturbance", action="store_true")
+    w.add_argument("--output-dt", type=_positive_float("--output-dt"), default=1e-3,
+                   metavar="S")
+    w.add_argument("--workers", type=int, metavar="N",
+                   help="local worker processes (default: all cores)")
+    w.add_argument("--scheduler", metavar="ADDRESS",
+                   help="Dask scheduler, e.g. tcp://10.0.0.5:8786 (needs ppfctl[dask])")
+    w.add_argument("--out", required=True, metavar="DIR")
+    w.add_argument("--no-progress", action="store_true")
+
     r = sub.add_parser("reproduce", help="regenerate Sec. 4 side by side with the paper")
     r.add_argument("targets", nargs="*", default=["all"], metavar="TARGET",
                    help="any of " + ", ".join(REPRODUCE_TARGETS) + " or all")
@@ -192,6 +214,60 @@ def _cmd_simulate(args) -> int:
     return 0
 
 
+def _grid_from(args):
+    from .sweep import SweepGrid, parse_range
+
+    params = []
+    for text in args.param:
+        key, sep, rng = text.partition("=")
+        if not sep or not key.strip():
+            raise UsageError(f"--param = {text!r} is invalid: must be KEY=RANGE")
+        params.append((key.strip(), parse_range(rng, f"--param {key.strip()}")))
+    controllers = tuple(c.strip() for c in args.controller.split(",") if c.strip())
+    if args.workers is not None and args.workers < 1:
+        raise UsageError(f"--workers = {args.workers} is invalid: must be >= 1")
+    seeds = parse_range(args.seeds, "--seeds", integer=True)
+    if args.scenario != "random" and args.seeds == "0":
+        seeds = (0,)
+    try:
+        return SweepGrid(controllers=controllers,
+                         speeds_kmh=parse_range(args.speeds, "--speeds"),
+                         seeds=seeds, params=tuple(params), scenario=args.scenario,
+                         duration=args.duration, disturbance=args.disturbance,
+                         output_dt=args.output_dt)
+    except ValueError as exc:
+        msg = str(exc)
+        for flag, word in (("--controller", "controller ="), ("--speeds", "speed ="),
+                           ("--seeds", "seed")):
+            if msg.startswith(word):
+                msg = f"{flag}: {msg}"
+        raise UsageError(msg) from None
+
+
+def _cmd_sweep(args) -> int:
+    from .sweep import sweep
+
+    grid = _grid_from(args)
+    if args.scheduler:
+        try:
+            import distributed  # noqa: F401
+        except ImportError:
+            raise UsageError("--scheduler needs Dask: python -m pip install 'ppfctl[dask]'")
+    n = len(grid.runs())
+    try:
+        rows = sweep(grid, args.out, workers=args.workers, scheduler=args.scheduler,
+                     progress=not args.no_progress)
+    except KeyboardInterrupt:
+        print("ppfctl: interrupted; finished runs are in "
+              f"{os.path.join(args.out, 'results.csv')}: run the same command to resume",
+              file=sys.stderr)
+        return 130
+    done = sum(1 for r in rows if r["completed"])
+    print(f"{len(rows)} of {n} runs in {os.path.join(args.out, 'results.csv')} "
+          f"({done} completed, {len(rows) - done} stopped early)")
+    return 0
+
+
 def _cmd_reproduce(args) -> int:
     from tqdm import tqdm
 
@@ -234,9 +310,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
-        if args.command == "simulate":
-            return _cmd_simulate(args)
-        return _cmd_reproduce(args)
+        return {"simulate": _cmd_simulate, "sweep": _cmd_sweep,
+                "reproduce": _cmd_reproduce}[args.command](args)
     except ValueError as exc:  # UsageError included
         msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         print(f"ppfctl: error: {msg}", file=sys.stderr)

@@ -1,0 +1,181 @@
+"""Sweeps: ranges, grid validation, resume after interruption, Dask."""
+import csv
+import os
+import signal
+import shutil
+import subprocess
+import sys
+import time
+
+import pytest
+
+import ppfctl
+from ppfctl.cli import main
+from ppfctl.sweep import SweepGrid, parse_range, read_results, run_batch
+
+SMALL = dict(controllers=("passive",), speeds_kmh=(20.0, 100.0), seeds=(0, 1),
+             params=(("plant.m_s", (220.0, 260.0)),), duration=0.5)
+
+
+@pytest.mark.parametrize("text, integer, expected", [
+    ("210:270:10", False, (210.0, 220.0, 230.0, 240.0, 250.0, 260.0, 270.0)),
+    ("0:3", True, (0, 1, 2, 3)),
+    ("20,40,60,100", False, (20.0, 40.0, 60.0, 100.0)),
+    ("0.1:0.3:0.1", False, (0.1, 0.2, 0.3)),
+    ("5", True, (5,)),
+])
+def test_parse_range(text, integer, expected):
+    """Ranges are inclusive; lists and single values work."""
+    assert parse_range(text, "x", integer=integer) == expected
+
+
+@pytest.mark.parametrize("text, integer, match", [
+    ("3:1", False, "empty"),
+    ("1:2:0", False, "step"),
+    ("a:b", False, "start:stop"),
+    ("1:2:3:4", False, "start:stop"),
+    ("", False, "no values"),
+    ("1.5", True, "integers"),
+    ("nan", False, "finite"),
+])
+def test_parse_range_rejects(text, integer, match):
+    with pytest.raises(ValueError, match=match):
+        parse_range(text, "--seeds", integer=integer)
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    (dict(controllers=()), "empty"),
+    (dict(speeds_kmh=()), "empty"),
+    (dict(controllers=("pid",)), "controller"),
+    (dict(speeds_kmh=(-5.0,)), "speed"),
+    (dict(seeds=(-1,)), "seed"),
+    (dict(params=(("plant.nope", (1.0,)),)), "plant.nope"),
+    (dict(params=(("plant.m_s", (240.0, -1.0)),)), "plant.m_s"),
+    (dict(params=(("plant.m_s", ()),)), "no values"),
+    (dict(params=(("road.seed", (1.0,)),)), "--seeds"),
+    (dict(params=(("plant.m_s", (1.0,)), ("plant.m_s", (2.0,)))), "twice"),
+    (dict(scenario="bump", seeds=(0, 1)), "deterministic"),
+    (dict(duration=0.0), "duration"),
+])
+def test_grid_rejects_bad_input(kwargs, match):
+    """Bad grids fail at construction, before any run."""
+    with pytest.raises(ValueError, match=match):
+        SweepGrid(**kwargs)
+
+
+def test_grid_runs_and_columns():
+    g = SweepGrid(**SMALL)
+    runs = g.runs()
+    assert len(runs) == 1 * 2 * 2 * 2
+    assert [r["run_id"] for r in runs] == list(range(8))
+    assert g.columns()[:6] == ["run_id", "controller", "scenario", "speed_kmh", "seed",
+                              "plant.m_s"]
+    assert SweepGrid.from_dict(g.to_dict()) == g
+
+
+def test_sweep_writes_one_row_per_run(tmp_path):
+    rows = ppfctl.sweep(SweepGrid(**SMALL), tmp_path, workers=1, progress=False)
+    assert [r["run_id"] for r in rows] == list(range(8))
+    with open(tmp_path / "results.csv") as fh:
+        lines = fh.read().splitlines()
+    assert len(lines) == 9
+    assert all(r["completed"] for r in rows)
+    # the swept mass acts: heavier car, lower RMS acceleration (Fig. 6's trend)
+    by = {(r["speed_kmh"], r["seed"], r["plant.m_s"]): r["rms_acc"] for r in rows}
+    assert by[(100.0, 0, 260.0)] < by[(100.0, 0, 220.0)]
+
+
+def test_parallel_and_serial_agree():
+    specs = SweepGrid(**SMALL).runs()
+    a = sorted(run_batch(specs, workers=1), key=lambda r: r["run_id"])
+    b = sorted(run_batch(specs, workers=2), key=lambda r: r["run_id"])
+    assert [r["rms_acc"] for r in a] == [r["rms_acc"] for r in b]
+
+
+def test_resume_repairs_partial_line_and_skips_done(tmp_path):
+    """Truncate the file mid-line as a killed writer would; the rerun completes
+    it with no duplicate and no lost run, and equal numbers."""
+    g = SweepGrid(**SMALL)
+    full = ppfctl.sweep(g, tmp_path, workers=1, progress=False)
+    path = tmp_path / "results.csv"
+    text = path.read_text().splitlines(keepends=True)
+    path.write_text("".join(text[:4]) + text[4][:10])  # 3 rows and a partial one
+    again = ppfctl.sweep(g, tmp_path, workers=1, progress=False)
+    assert [r["run_id"] for r in again] == list(range(8))
+    assert [r["rms_acc"] for r in again] == [r["rms_acc"] for r in full]
+
+
+def test_different_grid_refused_before_running(tmp_path):
+    g = SweepGrid(**SMALL)
+    ppfctl.sweep(g, tmp_path, workers=1, progress=False)
+    before = (tmp_path / "results.csv").read_text()
+    other = SweepGrid(**dict(SMALL, seeds=(0, 1, 2)))
+    with pytest.raises(ValueError, match="different grid.*seeds"):
+        ppfctl.sweep(other, tmp_path, workers=1, progress=False)
+    assert (tmp_path / "results.csv").read_text() == before
+
+
+def test_unwritable_output_refused(tmp_path):
+    f = tmp_path / "file"
+    f.write_text("x")
+    with pytest.raises(ValueError, match="not a folder"):
+        ppfctl.sweep(SweepGrid(**SMALL), f, workers=1, progress=False)
+
+
+def test_cli_sweep_and_bad_input(tmp_path, capsys):
+    out = tmp_path / "s"
+    argv = ["sweep", "--param", "plant.m_s=220:260:40", "--speeds", "20,100",
+            "--seeds", "0:1", "--duration", "0.5", "--workers", "1", "--no-progress",
+            "--out", str(out)]
+    assert main(argv) == 0
+    assert "8 of 8 runs" in capsys.readouterr().out
+    for bad, name in [(["--param", "plant.m_s"], "--param"),
+                      (["--param", "plant.x=1:2"], "plant.x"),
+                      (["--speeds", "1:0"], "--speeds"),
+                      (["--controller", "pid"], "--controller"),
+                      (["--workers", "0"], "--workers")]:
+        target = tmp_path / ("bad" + name.strip("-").replace(".", "_"))
+        rc = main(["sweep", "--out", str(target), "--duration", "0.5"] + bad)
+        err = capsys.readouterr().err.strip().splitlines()
+        assert rc == 2 and len(err) == 1 and name in err[0], err
+        assert not target.exists()
+
+
+def test_kill_minus_9_then_resume(tmp_path):
+    """A sweep killed with SIGKILL mid-way and started again with the same
+    command loses no run and duplicates none."""
+    exe = shutil.which("ppfctl")
+    assert exe
+    out = tmp_path / "k"
+    cmd = [exe, "sweep", "--seeds", "0:23", "--speeds", "100", "--duration", "3",
+           "--workers", "1", "--no-progress", "--out", str(out)]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
+    res = out / "results.csv"
+    deadline = time.time() + 120
+    while time.time() < deadline:
+        if res.exists() and res.read_text().count("\n") >= 6:
+            break
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    killed_with = len(read_results(out))
+    assert 0 < killed_with < 24
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, timeout=300)
+    rows = read_results(out)
+    ids = [r["run_id"] for r in rows]
+    assert sorted(ids) == list(range(24))
+    with open(res) as fh:
+        assert sum(1 for _ in csv.reader(fh)) == 25
+
+
+def test_dask_local_cluster(tmp_path):
+    """The same sweep on a distributed.LocalCluster gives the same rows."""
+    distributed = pytest.importorskip("distributed")
+    g = SweepGrid(**SMALL)
+    local = ppfctl.sweep(g, tmp_path / "local", workers=1, progress=False)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster:
+        remote = ppfctl.sweep(g, tmp_path / "dask", scheduler=cluster.scheduler_address,
+                              progress=False)
+    assert [r["rms_acc"] for r in remote] == [r["rms_acc"] for r in local]
