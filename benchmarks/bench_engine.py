@@ -1,9 +1,11 @@
-"""Wall time of single 50 s runs with the default engine (after warm-up).
+"""Single runs: wall time of the default engine, and the default engine
+against python-control's ``input_output_response`` (``engine="control"``).
 
-    python benchmarks/bench_engine.py [--quick]
+    python benchmarks/bench_engine.py            # ~5 minutes
+    python benchmarks/bench_engine.py --quick    # single runs only
 
-Prints one Markdown table row per case; figures go into benchmarks/README.md.
-Never used by the tests (no timing assertions there).
+Prints Markdown tables for benchmarks/README.md. Timing lives here only,
+never in the tests.
 """
 import argparse
 import platform
@@ -12,28 +14,53 @@ import time
 import ppfctl
 
 
-def case(controller, speed, duration, **kw):
-    ppfctl.simulate("random", controller, duration=0.05, speed_kmh=speed, **kw)  # compile/load
+def timed(*args, **kw):
+    ppfctl.simulate(*args, **dict(kw, duration=0.05))  # load numba's cache
     t0 = time.perf_counter()
-    r = ppfctl.simulate("random", controller, duration=duration, speed_kmh=speed, **kw)
-    wall = time.perf_counter() - t0
-    return r, wall
+    r = ppfctl.simulate(*args, **kw)
+    return r, time.perf_counter() - t0
+
+
+def single_runs():
+    print("\n| run (50 s horizon, random road, seed 0) | rtol | simulated [s] | wall [s] "
+          "| x real time | outcome | steps |")
+    print("|---|---:|---:|---:|---:|---|---:|")
+    for controller, speed in [("passive", 100), ("proposed", 100), ("proposed", 60),
+                              ("proposed", 40), ("proposed", 20)]:
+        for rtol in (1e-6, 1e-4):
+            r, wall = timed("random", controller, speed_kmh=speed, rtol=rtol,
+                            atol=rtol * 1e-3)
+            outcome = ("completes" if r.completed else
+                       f"{r.funnel_breach['signal']} breach at {r.funnel_breach['time']:.3f} s")
+            print(f"| {controller} {speed} km/h | {rtol:g} | {r.t_end:g} | {wall:.3f} | "
+                  f"{r.t_end / wall:.0f} | {outcome} | {r.stats['accepted_steps']} |",
+                  flush=True)
+
+
+def against_control():
+    print("\n| loop | horizon [s] | default [s] | control [s] | speed-up | "
+          "rel. error default | rel. error control |")
+    print("|---|---:|---:|---:|---:|---:|---:|")
+    for controller, horizon in [("passive", 5.0), ("proposed", 4.0)]:
+        ref = ppfctl.simulate("random", controller, duration=horizon, rtol=1e-10,
+                              atol=1e-13).metrics["rms_acc"]
+        a, wa = timed("random", controller, duration=horizon)
+        b, wb = timed("random", controller, duration=horizon, engine="control")
+        ea = abs(a.metrics["rms_acc"] / ref - 1)
+        eb = abs(b.metrics["rms_acc"] / ref - 1)
+        print(f"| {controller} 100 km/h | {horizon:g} | {wa:.3f} | {wb:.1f} | "
+              f"{wb / wa:.0f}x | {ea:.1e} | {eb:.1e} |", flush=True)
 
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--quick", action="store_true", help="5 s horizons")
+    ap.add_argument("--quick", action="store_true", help="single runs only")
     args = ap.parse_args()
-    T = 5.0 if args.quick else 50.0
-    print(f"machine: {platform.processor() or platform.machine()}, "
-          f"python {platform.python_version()}, ppfctl {ppfctl.__version__}")
-    print("| case | horizon [s] | wall [s] | x real time | outcome | steps |")
-    print("|---|---:|---:|---:|---|---:|")
-    for controller, speed in [("passive", 100), ("proposed", 100), ("proposed", 20)]:
-        r, wall = case(controller, speed, T)
-        print(f"| {controller} {speed} km/h | {r.t_end:g} | {wall:.3f} | "
-              f"{r.t_end / wall:.1f} | {r.message} | {r.stats['accepted_steps']} |",
-              flush=True)
+    print(f"machine: {platform.machine()}, {platform.processor() or 'cpu'}; python "
+          f"{platform.python_version()}; ppfctl {ppfctl.__version__}")
+    single_runs()
+    if not args.quick:
+        against_control()
 
 
 if __name__ == "__main__":
