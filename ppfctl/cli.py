@@ -1,4 +1,4 @@
-"""Command-line interface: ``ppfctl simulate``, ``ppfctl sweep`` and ``ppfctl reproduce``.
+"""Command-line interface: ``ppfctl simulate``, ``sweep``, ``prove``, ``verify`` and ``reproduce``.
 
 Every invalid value is reported on one line naming the flag or parameter and
 the rule, with exit status 2, before anything is simulated or written.
@@ -142,6 +142,23 @@ def build_parser() -> argparse.ArgumentParser:
     w.add_argument("--out", required=True, metavar="DIR")
     w.add_argument("--no-progress", action="store_true")
 
+    pr = sub.add_parser("prove", help="check the paper's claims with SymPy")
+    pr.add_argument("--json", action="store_true",
+                    help="print a list of {id, statement, status, evidence}")
+
+    v = sub.add_parser("verify", help="check Theorem 1, ride safety and Lemma 1 on a run")
+    v.add_argument("--scenario", choices=("random", "bump", "sine"), default="random")
+    v.add_argument("--controller", choices=CONTROLLERS, default="proposed")
+    v.add_argument("--speed", type=_positive_float("--speed"), metavar="KMH")
+    v.add_argument("--duration", type=_positive_float("--duration"), metavar="S")
+    v.add_argument("--seed", type=_seed, metavar="N")
+    v.add_argument("--set", type=_keyvalue, action="append", default=[],
+                   metavar="KEY=VALUE")
+    v.add_argument("--x0", type=_x0, metavar="x1,x2,x3,x4")
+    v.add_argument("--force", action="store_true",
+                   help="simulate even when Theorem 1's initial condition fails")
+    v.add_argument("--json", action="store_true")
+
     r = sub.add_parser("reproduce", help="regenerate Sec. 4 side by side with the paper")
     r.add_argument("targets", nargs="*", default=["all"], metavar="TARGET",
                    help="any of " + ", ".join(REPRODUCE_TARGETS) + " or all")
@@ -268,6 +285,57 @@ def _cmd_sweep(args) -> int:
     return 0
 
 
+def _cmd_prove(args) -> int:
+    from .symbolic import check_claims
+
+    claims = check_claims()
+    if args.json:
+        print(json.dumps([c.as_dict() for c in claims]))
+    else:
+        for c in claims:
+            print(f"{c.id:10s} {c.status:9s} {c.statement}")
+            print(f"{'':21s}{c.evidence}")
+    undecided = [c.id for c in claims if c.status == "undecided"]
+    if undecided:
+        print(f"ppfctl: undecided claims: {', '.join(undecided)}", file=sys.stderr)
+        return 1
+    return 0
+
+
+def _cmd_verify(args) -> int:
+    from .simulate import resolve_scenario, simulate
+    from .verify import initial_conditions, verify
+
+    if args.seed is not None and args.scenario != "random":
+        raise UsageError(f"--seed is only used with --scenario random, not {args.scenario}")
+    scn = resolve_scenario(args.scenario, speed_kmh=args.speed, duration=args.duration,
+                           seed=args.seed, x0=args.x0, overrides=dict(args.set))
+    ic = initial_conditions(scn) if args.controller == "proposed" else []
+    failed = [r for r in ic if not r["holds"]]
+    if failed and not args.force:
+        first = failed[0]
+        rhs = "undefined (previous step outside its funnel)" if first["rhs"] is None \
+            else f"{first['rhs']:.6g}"
+        if args.json:
+            print(json.dumps({"initial_conditions": ic, "conditions": []}))
+        print(f"ppfctl: error: Theorem 1's initial condition fails at step {first['step']}: "
+              f"min(delta_L, delta_U) rho_{first['step']}0 = {first['lhs']:.6g} vs "
+              f"|e_{first['step']}(0)| = {rhs}; not simulating (use --force)",
+              file=sys.stderr)
+        return 3
+    result = simulate(scn, args.controller)
+    report = verify(result)
+    if args.json:
+        print(json.dumps(report.as_dict()))
+    else:
+        for r in ic:
+            print(f"initial condition step {r['step']}: {'holds' if r['holds'] else 'FAILS'}"
+                  f" (lhs {r['lhs']:.4g}, |e(0)| {r['rhs']})")
+        for c in report.conditions:
+            print(f"{c.id:16s} {'holds' if c.holds else 'FAILS':6s} {c.detail}")
+    return 0
+
+
 def _cmd_reproduce(args) -> int:
     from tqdm import tqdm
 
@@ -310,8 +378,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
-        return {"simulate": _cmd_simulate, "sweep": _cmd_sweep,
-                "reproduce": _cmd_reproduce}[args.command](args)
+        return {"simulate": _cmd_simulate, "sweep": _cmd_sweep, "prove": _cmd_prove,
+                "verify": _cmd_verify, "reproduce": _cmd_reproduce}[args.command](args)
     except ValueError as exc:  # UsageError included
         msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         print(f"ppfctl: error: {msg}", file=sys.stderr)
