@@ -145,6 +145,8 @@ def build_parser() -> argparse.ArgumentParser:
     pr = sub.add_parser("prove", help="check the paper's claims with SymPy")
     pr.add_argument("--json", action="store_true",
                     help="print a list of {id, statement, status, evidence}")
+    pr.add_argument("--errata", metavar="FILE",
+                    help="also write the docs' errata page (Markdown) to FILE")
 
     v = sub.add_parser("verify", help="check Theorem 1, ride safety and Lemma 1 on a run")
     v.add_argument("--scenario", choices=("random", "bump", "sine"), default="random")
@@ -286,9 +288,17 @@ def _cmd_sweep(args) -> int:
 
 
 def _cmd_prove(args) -> int:
-    from .symbolic import check_claims
+    from .symbolic import check_claims, errata_markdown
 
+    if args.errata:
+        folder = os.path.dirname(os.path.abspath(args.errata))
+        if not os.path.isdir(folder) or not os.access(folder, os.W_OK):
+            raise UsageError(f"--errata = {args.errata!r} is invalid: its folder is not a "
+                             "writable folder")
     claims = check_claims()
+    if args.errata:
+        with open(args.errata, "w") as fh:
+            fh.write(errata_markdown(claims))
     if args.json:
         print(json.dumps([c.as_dict() for c in claims]))
     else:

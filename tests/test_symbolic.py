@@ -57,3 +57,12 @@ def test_lemma1_constants():
     assert lb["vartheta"] == pytest.approx(7.5)
     assert lb["zeta"] == pytest.approx(1.0 * 250 / 240 ** 2)
     assert lb["delta"] < 1e-3
+
+
+def test_errata_page_lists_every_claim(claims):
+    from ppfctl.symbolic import errata_markdown
+    page = errata_markdown(list(claims.values()))
+    for cid, status in EXPECTED.items():
+        assert f"## {cid} ({status})" in page
+    table = [line for line in page.splitlines() if line.startswith("| eq37 ")][0]
+    assert table.count(" | ") == 2  # the statement's |...| bars are escaped
