@@ -38,17 +38,21 @@ def single_runs():
 
 
 def against_control():
-    print("\n| loop | horizon [s] | default [s] | control [s] | speed-up | "
+    print("\n| loop | horizon [s] | default [s] | control (rtol 1e-6) [s] | speed-up | "
           "rel. error default | rel. error control |")
     print("|---|---:|---:|---:|---:|---:|---:|")
-    for controller, horizon in [("passive", 5.0), ("proposed", 4.0)]:
+    # both engines at rtol 1e-6; the default engine also at 1e-7, where it is at
+    # least as accurate as python-control's Radau on the stiff loop
+    for controller, horizon, rtol in [("passive", 5.0, 1e-6), ("proposed", 4.0, 1e-6),
+                                      ("proposed", 4.0, 1e-7)]:
         ref = ppfctl.simulate("random", controller, duration=horizon, rtol=1e-10,
                               atol=1e-13).metrics["rms_acc"]
-        a, wa = timed("random", controller, duration=horizon)
+        a, wa = timed("random", controller, duration=horizon, rtol=rtol, atol=rtol * 1e-3)
         b, wb = timed("random", controller, duration=horizon, engine="control")
         ea = abs(a.metrics["rms_acc"] / ref - 1)
         eb = abs(b.metrics["rms_acc"] / ref - 1)
-        print(f"| {controller} 100 km/h | {horizon:g} | {wa:.3f} | {wb:.1f} | "
+        print(f"| {controller} 100 km/h, default rtol {rtol:g} | {horizon:g} | {wa:.3f} | "
+              f"{wb:.1f} | "
               f"{wb / wa:.0f}x | {ea:.1e} | {eb:.1e} |", flush=True)
 
 

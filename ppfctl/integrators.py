@@ -71,8 +71,8 @@ def _force(t, X, ctrl_kind, pc):
 
 
 @jit
-def rhs(t, X, omega, kinds, pp, pr, pc, pw, pd):
-    """Closed-loop state derivative; ``kinds = [road_kind, controller_kind]``.
+def rhs_into(dX, t, X, omega, kinds, pp, pr, pc, pw, pd):
+    """Closed-loop state derivative written into ``dX``; ``kinds = [road_kind, controller_kind]``.
 
     The signal flow of :func:`ppfctl.closed_loop`, through the blocks' own
     kernels, without allocating intermediate arrays.
@@ -80,7 +80,6 @@ def rhs(t, X, omega, kinds, pp, pr, pc, pw, pd):
     zr, zr_dot = _road(t, X, omega, kinds[0], pw)
     force = _force(t, X, kinds[1], pc)
     a_s, a_u = plant_accelerations(X, force, zr, zr_dot, disturbance(t, pd), pp)
-    dX = np.empty(X.size)
     dX[0] = X[1]
     dX[1] = a_s
     dX[2] = X[3]
@@ -90,6 +89,13 @@ def rhs(t, X, omega, kinds, pp, pr, pc, pw, pd):
     dX[5] = reference_acceleration(X[4], X[5], a_u, pr)
     if kinds[0] == 0:
         dX[6] = random_road_rate(X[6], omega, pw)
+
+
+@jit
+def rhs(t, X, omega, kinds, pp, pr, pc, pw, pd):
+    """Closed-loop state derivative as a new array (see :func:`rhs_into`)."""
+    dX = np.empty(X.size)
+    rhs_into(dX, t, X, omega, kinds, pp, pr, pc, pw, pd)
     return dX
 
 
@@ -460,27 +466,29 @@ _DP_E = np.array([71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 /
 
 
 @jit
-def _dopri5_step(t, X, f0, h, omega, kinds, pp, pr, pc, pw, pd, rtol, atol):
-    """One Dormand-Prince 5(4) step (FSAL); returns (X_new, f_new, err_norm)."""
+def _dopri5_step(t, X, h, omega, kinds, pp, pr, pc, pw, pd, rtol, atol, K, Xn):
+    """One Dormand-Prince 5(4) step (FSAL) into work arrays; returns the error norm.
+
+    ``K[0]`` holds f(t, X) on entry; on return ``Xn`` is the new state and
+    ``K[6]`` its derivative.
+    """
     n = X.size
-    K = np.empty((7, n))
-    K[0] = f0
-    Ys = np.empty(n)
     for s in range(1, 7):
         for j in range(n):
             acc = 0.0
             for m in range(s):
                 acc += _DP_A[s, m] * K[m, j]
-            Ys[j] = X[j] + h * acc
-        K[s] = rhs(t + _DP_C[s] * h, Ys, omega, kinds, pp, pr, pc, pw, pd)
-    # stage 7 was evaluated at the new solution (FSAL): Ys is X_new
-    err = np.empty(n)
+            Xn[j] = X[j] + h * acc
+        rhs_into(K[s], t + _DP_C[s] * h, Xn, omega, kinds, pp, pr, pc, pw, pd)
+    # stage 7 was evaluated at the new solution (FSAL): Xn is the new state
+    s2 = 0.0
     for j in range(n):
         acc = 0.0
         for m in range(7):
             acc += _DP_E[m] * K[m, j]
-        err[j] = h * acc
-    return Ys, K[6].copy(), _rms_norm(err, X, Ys, rtol, atol)
+        sc = atol + rtol * max(abs(X[j]), abs(Xn[j]))
+        s2 += (h * acc / sc) ** 2
+    return math.sqrt(s2 / n)
 
 
 @jit
@@ -560,8 +568,9 @@ def integrate(method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_max,
     n = X0.size
     nrec = t_out.size
     T = np.empty(nrec)
-    Y = np.empty((nout, nrec))
-    XS = np.empty((n, nrec))
+    # sample-major storage: each recorded sample is one contiguous row
+    Y = np.empty((nrec, nout))
+    XS = np.empty((nrec, n))
     X = X0.copy()
     t = stops[0]
     k = 0
@@ -577,16 +586,13 @@ def integrate(method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_max,
         breach_t = t
         breach_step = idx
         if not clip:  # there is no first sample to keep
-            return T[:0], Y[:, :0], XS[:, :0], BREACH, t, idx, breach_t, breach_step, \
+            return T[:0], Y[:0].T, XS[:0].T, BREACH, t, idx, breach_t, breach_step, \
                 worst, counters
     tol_t = 1e-12 * max(1.0, abs(stops[-1]))
-    yk = np.empty(nout)
-    xk = np.empty(n)
     while k < nrec and t_out[k] <= t + tol_t:
         T[k] = t_out[k]
-        outputs_into(yk, t, X, seg_omega[0], kinds, pp, pr, pc, pw, pd)
-        Y[:, k] = yk
-        XS[:, k] = X
+        outputs_into(Y[k], t, X, seg_omega[0], kinds, pp, pr, pc, pw, pd)
+        XS[k] = X
         k += 1
     n_acc = 0
     n_rej = 0
@@ -612,6 +618,10 @@ def integrate(method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_max,
     t_prev = t
     X_prev = X
     f_prev = X
+    # dopri5 work arrays (stages, next state, spare derivative)
+    K = np.empty((7, n))
+    Xbuf = np.empty(n)
+    fbuf = np.empty(n)
     for i in range(stops.size - 1):
         t_end = stops[i + 1]
         om = seg_omega[i]
@@ -646,8 +656,11 @@ def integrate(method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_max,
                     nfev += nf
                     err = 0.0 if acc else 2.0
                 else:
-                    Xn, fn, err = _dopri5_step(t, X, f, hs, om, kinds, pp, pr, pc, pw,
-                                               pd, rtol, atol)
+                    K[0] = f
+                    err = _dopri5_step(t, X, hs, om, kinds, pp, pr, pc, pw, pd, rtol,
+                                       atol, K, Xbuf)
+                    Xn = Xbuf
+                    fn = K[6]
                     nfev += 6
                 ok = _finite(Xn) and math.isfinite(err)
             if ok and err <= 1.0:
@@ -655,9 +668,17 @@ def integrate(method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_max,
                 X_prev = X
                 f_prev = f
                 t = t_end if hs == span else t + hs
-                X = Xn
+                if method == 1:
+                    # swap the work buffers: the old state becomes the next target
+                    Xbuf = X
+                    X = Xn
+                    f = fbuf
+                    fbuf = f_prev
+                    f[:] = fn
+                else:
+                    X = Xn
+                    f = fn  # (stale for fixed steps, whose outputs are all stops)
                 n_acc += 1
-                f = fn  # (stale for fixed steps, whose outputs are all stops)
                 if method == 4:
                     h = h_next
                 elif not fixed:
@@ -667,13 +688,11 @@ def integrate(method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_max,
                 while k < nrec and t_out[k] <= t + tol_t:
                     if t_out[k] >= t - tol_t:
                         om_k = seg_omega[i + 1] if t == t_end else om
-                        outputs_into(yk, t, X, om_k, kinds, pp, pr, pc, pw, pd)
-                        XS[:, k] = X
+                        outputs_into(Y[k], t, X, om_k, kinds, pp, pr, pc, pw, pd)
+                        XS[k] = X
                     else:
-                        _hermite_into(xk, t_prev, X_prev, f_prev, t, X, f, t_out[k])
-                        outputs_into(yk, t_out[k], xk, om, kinds, pp, pr, pc, pw, pd)
-                        XS[:, k] = xk
-                    Y[:, k] = yk
+                        _hermite_into(XS[k], t_prev, X_prev, f_prev, t, X, f, t_out[k])
+                        outputs_into(Y[k], t_out[k], XS[k], om, kinds, pp, pr, pc, pw, pd)
                     T[k] = t_out[k]
                     k += 1
                 r, idx = funnel_ratio(t, X, kinds, pc)
@@ -715,5 +734,5 @@ def integrate(method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_max,
         # last accepted step before the breach
         while k > 0 and T[k - 1] > t_prev + tol_t:
             k -= 1
-    return T[:k], Y[:, :k], XS[:, :k], status, t_event, step_index, breach_t, \
+    return T[:k], Y[:k].T, XS[:k].T, status, t_event, step_index, breach_t, \
         breach_step, worst, counters
