@@ -1,9 +1,13 @@
 """ppfctl -- approximation-free (prescribed-performance) control of nonlinear
-active suspensions tracking a bioinspired reference model.
+active suspensions tracking a bioinspired reference model (Hu et al.), on
+python-control.
 """
-from .params import paper_scenario  # noqa: F401
-from .closedloop import closed_loop  # noqa: F401
+from .params import paper_scenario
+from .closedloop import closed_loop
+from .simulate import SimulationResult, simulate
+from .sweep import SweepGrid, run_batch, sweep
 
 __version__ = "0.1.0"
-from .simulate import SimulationResult, simulate  # noqa: F401,E402
-from .sweep import SweepGrid, run_batch, sweep  # noqa: F401,E402
+
+__all__ = ["paper_scenario", "closed_loop", "SimulationResult", "simulate",
+           "SweepGrid", "run_batch", "sweep"]

@@ -269,7 +269,7 @@ def _cmd_sweep(args) -> int:
     grid = _grid_from(args)
     if args.scheduler:
         try:
-            import distributed  # noqa: F401
+            import distributed  # noqa: F401  (checked before any run)
         except ImportError:
             raise UsageError("--scheduler needs Dask: python -m pip install 'ppfctl[dask]'")
     n = len(grid.runs())

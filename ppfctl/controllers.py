@@ -21,6 +21,7 @@ import control
 import numpy as np
 
 from ._jit import jit
+from ._nlsys import make_block
 from .params import ControllerParams
 from .plant import PLANT_STATES
 from .ppf import normalized_error, performance, transform
@@ -205,12 +206,9 @@ def proposed_block(params: ControllerParams | None = None, theta: float = 1 / 24
     """
     params = ControllerParams() if params is None else params
 
-    def outfcn(t, x, u, prm):
-        return proposed_output(float(t), np.zeros(0), np.asarray(u, dtype=float),
-                               pack_proposed(prm, name))
-
-    return control.NonlinearIOSystem(
-        None, outfcn, inputs=CONTROLLER_INPUTS, outputs=PROPOSED_OUTPUTS, name=name, params=proposed_params(params, theta, name))
+    return make_block(None, proposed_output, lambda prm: pack_proposed(prm, name),
+                      name=name, inputs=CONTROLLER_INPUTS, outputs=PROPOSED_OUTPUTS,
+                      params=proposed_params(params, theta, name))
 
 
 @jit

@@ -35,7 +35,7 @@ import numpy as np
 
 from ._jit import jit
 from .controllers import proposed_law, proposed_xi
-from .plant import G, M_S, M_U, plant_accelerations, plant_forces
+from .plant import plant_accelerations, plant_output_into
 from .reference import reference_acceleration
 from .roads import bump_road, disturbance, random_road_rate, sine_road, table_road
 
@@ -112,18 +112,7 @@ def outputs_into(y, t, X, omega, kinds, pp, pr, pc, pw, pd):
         force = c[0]
     else:
         force = 0.0
-    fs, fd, ft, fb = plant_forces(X, zr, zr_dot, pp)
-    a_s, a_u = plant_accelerations(X, force, zr, zr_dot, w, pp)
-    for j in range(4):
-        y[j] = X[j]
-    y[4] = X[0] - X[2]
-    y[5] = X[1] - X[3]
-    y[6] = a_s
-    y[7] = a_u
-    y[8] = fs
-    y[9] = fd
-    y[10] = ft + fb
-    y[11] = (ft + fb) / ((pp[M_S] + pp[M_U]) * pp[G])
+    plant_output_into(y, X, force, zr, zr_dot, w, pp)
     y[12] = X[4]
     y[13] = X[5]
     k = 14

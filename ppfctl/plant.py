@@ -17,12 +17,13 @@ import control
 import numpy as np
 
 from ._jit import jit
+from ._nlsys import make_block
 from .params import SuspensionParams
 
 __all__ = [
     "PLANT_STATES", "PLANT_INPUTS", "PLANT_OUTPUTS", "plant_params",
     "pack_plant", "plant_forces", "plant_accelerations", "plant_update",
-    "plant_output", "plant_block",
+    "plant_output", "plant_output_into", "plant_block",
 ]
 
 PLANT_STATES = ("x1", "x2", "x3", "x4")
@@ -105,15 +106,12 @@ def plant_update(t, x, u, p):
 
 
 @jit
-def plant_output(t, x, u, p):
-    """Outputs :data:`PLANT_OUTPUTS` (accelerations from :func:`plant_accelerations`)."""
-    fs, fd, ft, fb = plant_forces(x, u[1], u[2], p)
-    a_s, a_u = plant_accelerations(x, u[0], u[1], u[2], u[3], p)
-    y = np.empty(12)
-    y[0] = x[0]
-    y[1] = x[1]
-    y[2] = x[2]
-    y[3] = x[3]
+def plant_output_into(y, x, force, zr, zr_dot, w, p):
+    """Write :data:`PLANT_OUTPUTS` into ``y[0:12]`` (kernel of :func:`plant_output`)."""
+    fs, fd, ft, fb = plant_forces(x, zr, zr_dot, p)
+    a_s, a_u = plant_accelerations(x, force, zr, zr_dot, w, p)
+    for j in range(4):
+        y[j] = x[j]
     y[4] = x[0] - x[2]
     y[5] = x[1] - x[3]
     y[6] = a_s
@@ -122,6 +120,13 @@ def plant_output(t, x, u, p):
     y[9] = fd
     y[10] = ft + fb
     y[11] = (ft + fb) / ((p[M_S] + p[M_U]) * p[G])
+
+
+@jit
+def plant_output(t, x, u, p):
+    """Outputs :data:`PLANT_OUTPUTS` for inputs ``u = [u, zr, zr_dot, w]``."""
+    y = np.empty(12)
+    plant_output_into(y, x, u[0], u[1], u[2], u[3], p)
     return y
 
 
@@ -154,15 +159,6 @@ def plant_block(params: SuspensionParams | None = None, name: str = "plant"
     -64.14
     """
     params = SuspensionParams() if params is None else params
-
-    def updfcn(t, x, u, prm):
-        return plant_update(float(t), np.asarray(x, dtype=float),
-                            np.asarray(u, dtype=float), pack_plant(prm, name))
-
-    def outfcn(t, x, u, prm):
-        return plant_output(float(t), np.asarray(x, dtype=float),
-                            np.asarray(u, dtype=float), pack_plant(prm, name))
-
-    return control.NonlinearIOSystem(
-        updfcn, outfcn, inputs=PLANT_INPUTS, outputs=PLANT_OUTPUTS,
-        states=PLANT_STATES, name=name, params=plant_params(params, name))
+    return make_block(plant_update, plant_output, lambda prm: pack_plant(prm, name),
+                      name=name, inputs=PLANT_INPUTS, outputs=PLANT_OUTPUTS,
+                      states=PLANT_STATES, params=plant_params(params, name))

@@ -17,6 +17,7 @@ import control
 import numpy as np
 
 from ._jit import jit
+from ._nlsys import make_block
 from .params import BioinspiredParams
 
 __all__ = [
@@ -129,15 +130,7 @@ def reference_block(params: BioinspiredParams | None = None,
     0.19
     """
     params = BioinspiredParams() if params is None else params
-
-    def updfcn(t, x, u, prm):
-        return reference_update(float(t), np.asarray(x, dtype=float),
-                                np.asarray(u, dtype=float), pack_reference(prm, name))
-
-    def outfcn(t, x, u, prm):
-        return reference_output(float(t), np.asarray(x, dtype=float),
-                                np.asarray(u, dtype=float), pack_reference(prm, name))
-
-    return control.NonlinearIOSystem(
-        updfcn, outfcn, inputs=REFERENCE_INPUTS, outputs=REFERENCE_OUTPUTS,
-        states=REFERENCE_STATES, name=name, params=reference_params(params, name))
+    return make_block(reference_update, reference_output,
+                      lambda prm: pack_reference(prm, name), name=name,
+                      inputs=REFERENCE_INPUTS, outputs=REFERENCE_OUTPUTS,
+                      states=REFERENCE_STATES, params=reference_params(params, name))

@@ -15,12 +15,11 @@ from __future__ import annotations
 import csv
 import math
 import os
-from typing import Mapping
-
 import control
 import numpy as np
 
 from ._jit import jit
+from ._nlsys import make_block
 from .params import (KMH, BumpRoad, Disturbance, FileRoad, RandomRoad, SineRoad)
 
 __all__ = [
@@ -298,19 +297,10 @@ def road_blocks(road, duration: float) -> list:
     """
     params = road_params(road, duration)
     if isinstance(road, RandomRoad):
-        rp = {"road.p": params["road.p"]}
-
-        def updfcn(t, x, u, prm):
-            return random_road_update(float(t), np.asarray(x, dtype=float),
-                                      np.asarray(u, dtype=float), prm["road.p"])
-
-        def outfcn(t, x, u, prm):
-            return random_road_output(float(t), np.asarray(x, dtype=float),
-                                      np.asarray(u, dtype=float), prm["road.p"])
-
-        filt = control.NonlinearIOSystem(updfcn, outfcn, inputs=("omega",),
-                                         outputs=ROAD_OUTPUTS, states=("zr",),
-                                         name="road", params=rp)
+        filt = make_block(random_road_update, random_road_output,
+                          lambda prm: np.asarray(prm["road.p"], dtype=float), name="road",
+                          inputs=("omega",), outputs=ROAD_OUTPUTS, states=("zr",),
+                          params={"road.p": params["road.p"]})
         noise = _static(held_noise_output, "noise.p", "noise", 0, ("omega",),
                         {"noise.p": params["noise.p"]})
         return [filt, noise]

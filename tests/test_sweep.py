@@ -4,7 +4,6 @@ import os
 import signal
 import shutil
 import subprocess
-import sys
 import time
 
 import pytest
