@@ -128,7 +128,9 @@ def local_stability(controller: str, scenario: Scenario, t: float | None = None)
         positive = [r for r in rates if r and r > 0]
         t = 20.0 / min(positive) if positive else 0.0
     sys = closed_loop(controller, scenario)
-    lin = control.linearize(sys, np.zeros(sys.nstates), [], t=t)
+    # a small step: with the bump/sine funnels (rho1 = 1e-4, rho2 = 0.01, k1 = 3)
+    # a 1e-6 m perturbation of z1 already pushes xi2 out of its funnel
+    lin = control.linearize(sys, np.zeros(sys.nstates), [], t=t, eps=1e-10)
     ev = np.linalg.eigvals(lin.A)
     i = int(np.argmax(ev.real))
     worst = float(ev[i].real)
