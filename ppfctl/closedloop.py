@@ -7,14 +7,16 @@ signal name::
     disturbance --w--> plant           plant --x1..x4--> controller
     reference --y1, y2--> controller --u--> plant
 
-State order: plant ``x1..x4``, reference ``y1, y2``, controller states (none
-for the proposed and passive controllers), road ``zr`` (random road only).
+State order: plant ``x1..x4``, reference ``y1, y2``, controller states (the
+FAC's rule weights ``w0..``; none for the proposed and passive controllers),
+road ``zr`` (random road only, always last).
 """
 from __future__ import annotations
 
 import control
 
-from .controllers import (CONTROLLER_INPUTS, PASSIVE_OUTPUTS, PROPOSED_OUTPUTS,
+from .controllers import (CONTROLLER_INPUTS, FAC_OUTPUTS, PASSIVE_OUTPUTS,
+                          PROPOSED_OUTPUTS, fac_block, fac_nstates, fac_params,
                           passive_block, proposed_block)
 from .params import RandomRoad, Scenario, paper_scenario
 from .controllers import proposed_params
@@ -27,7 +29,8 @@ from .roads import (ROAD_OUTPUTS, disturbance_block, disturbance_params,
 __all__ = ["CONTROLLERS", "closed_loop", "loop_params", "output_labels", "state_labels"]
 
 #: Controllers that :func:`closed_loop` knows.
-CONTROLLERS = ("passive", "proposed")
+CONTROLLERS = ("passive", "proposed", "fac")
+_CTRL_OUTPUTS = {"passive": PASSIVE_OUTPUTS, "proposed": PROPOSED_OUTPUTS, "fac": FAC_OUTPUTS}
 
 
 def _check_controller(controller: str) -> None:
@@ -39,7 +42,7 @@ def _check_controller(controller: str) -> None:
 def output_labels(controller: str, scenario: Scenario) -> tuple[str, ...]:
     """Names of the closed loop's outputs, in order."""
     _check_controller(controller)
-    ctrl = PROPOSED_OUTPUTS if controller == "proposed" else PASSIVE_OUTPUTS
+    ctrl = _CTRL_OUTPUTS[controller]
     noise = ("omega",) if isinstance(scenario.road, RandomRoad) else ()
     return PLANT_OUTPUTS + REFERENCE_OUTPUTS + ctrl + ROAD_OUTPUTS + ("w",) + noise
 
@@ -48,7 +51,9 @@ def state_labels(controller: str, scenario: Scenario) -> tuple[str, ...]:
     """Names of the closed loop's states, in order."""
     _check_controller(controller)
     road = ("zr",) if isinstance(scenario.road, RandomRoad) else ()
-    return PLANT_STATES + REFERENCE_STATES + road
+    ctrl = tuple(f"w{k}" for k in range(fac_nstates(scenario.fac.n_sets))) \
+        if controller == "fac" else ()
+    return PLANT_STATES + REFERENCE_STATES + ctrl + road
 
 
 def loop_params(controller: str, scenario: Scenario) -> dict:
@@ -61,6 +66,8 @@ def loop_params(controller: str, scenario: Scenario) -> dict:
     out = plant_params(scenario.plant) | reference_params(scenario.reference)
     if controller == "proposed":
         out |= proposed_params(scenario.controller, scenario.theta_nominal)
+    elif controller == "fac":
+        out |= fac_params(scenario.fac, scenario.theta_nominal)
     out |= road_params(scenario.road, scenario.duration)
     out |= disturbance_params(scenario.disturbance, scenario.plant.m_s)
     return out
@@ -72,8 +79,9 @@ def closed_loop(controller: str = "proposed", scenario: Scenario | str | None = 
 
     Parameters
     ----------
-    controller : {"proposed", "passive"}
-        The approximation-free controller of eq. (13)-(18), or no actuator.
+    controller : {"proposed", "passive", "fac"}
+        The approximation-free controller of eq. (13)-(18), no actuator, or the
+        fuzzy adaptive comparator of eq. (38)-(39) (:class:`~ppfctl.params.FACParams`).
     scenario : Scenario or str, optional
         Parameters, road and disturbance; a name is passed to
         :func:`~ppfctl.params.paper_scenario`. Default: the random road.
@@ -104,10 +112,11 @@ def closed_loop(controller: str = "proposed", scenario: Scenario | str | None = 
     reference = reference_block(scenario.reference)
     if controller == "proposed":
         ctrl = proposed_block(scenario.controller, scenario.theta_nominal)
-        ctrl_out = PROPOSED_OUTPUTS
+    elif controller == "fac":
+        ctrl = fac_block(scenario.fac, scenario.theta_nominal)
     else:
         ctrl = passive_block()
-        ctrl_out = PASSIVE_OUTPUTS
+    ctrl_out = _CTRL_OUTPUTS[controller]
     roads = road_blocks(scenario.road, scenario.duration)
     dist = disturbance_block(scenario.disturbance, scenario.plant.m_s)
     connections = [

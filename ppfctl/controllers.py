@@ -31,7 +31,9 @@ __all__ = [
     "CONTROLLER_INPUTS", "PROPOSED_OUTPUTS", "PASSIVE_OUTPUTS",
     "proposed_params", "pack_proposed", "proposed_law", "proposed_output",
     "proposed_xi",
-    "proposed_block", "passive_output", "passive_block",
+    "proposed_block", "passive_output", "passive_block", "FAC_OUTPUTS", "fac_params",
+    "pack_fac", "fac_nstates", "fac_basis", "fac_law", "fac_update", "fac_output",
+    "fac_block",
 ]
 
 #: Measured signals every feedback controller receives.
@@ -224,3 +226,127 @@ def passive_block(name: str = "controller") -> control.NonlinearIOSystem:
         return passive_output(float(t), np.zeros(0), np.zeros(0), np.zeros(0))
 
     return control.NonlinearIOSystem(None, outfcn, inputs=0, outputs=PASSIVE_OUTPUTS, name=name)
+
+
+# --------------------------------------------------------------------------
+# Fuzzy adaptive comparator, eq. (38)-(39) (ref. [31])
+# --------------------------------------------------------------------------
+FAC_OUTPUTS = ("u", "e1", "e2", "fls")
+# packed: lambda1, lambda2, theta, n_sets, range_z1, range_z2, width, gamma, sigma
+F_L1, F_L2, F_THETA, F_N, F_R1, F_R2, F_W, F_GAMMA, F_SIGMA = range(9)
+
+
+def fac_params(p, theta: float, prefix: str = "fac") -> dict:
+    """Block parameters of the fuzzy adaptive comparator (:class:`~ppfctl.params.FACParams`)."""
+    return {f"{prefix}.lambda1": p.lambda1, f"{prefix}.lambda2": p.lambda2,
+            f"{prefix}.theta": theta, f"{prefix}.n_sets": p.n_sets,
+            f"{prefix}.range_z1": p.range_z1, f"{prefix}.range_z2": p.range_z2,
+            f"{prefix}.width": p.width, f"{prefix}.gamma": p.gamma,
+            f"{prefix}.sigma": p.sigma}
+
+
+def pack_fac(params: Mapping, prefix: str = "fac") -> np.ndarray:
+    """Packed parameter vector of the FAC."""
+    keys = ("lambda1", "lambda2", "theta", "n_sets", "range_z1", "range_z2", "width",
+            "gamma", "sigma")
+    return np.array([params[f"{prefix}.{k}"] for k in keys], dtype=float)
+
+
+def fac_nstates(n_sets: int) -> int:
+    """Number of adaptive weights (one per rule)."""
+    return int(n_sets) ** 2
+
+
+@jit
+def fac_basis(xs1, xs2, p, phi):
+    """Fuzzy basis functions into ``phi`` (a partition of unity over the rules).
+
+    Gaussian memberships :math:`\\mu_i(x) = \\exp(-((x - c_i)/s)^2)`, product
+    inference and centre-average defuzzification:
+    :math:`\\phi_{ij} = \\mu_i(x_{s1})\\mu_j(x_{s2}) / \\sum_{kl}\\mu_k\\mu_l`.
+    """
+    n = int(p[F_N])
+    d1 = 2.0 * p[F_R1] / (n - 1)
+    d2 = 2.0 * p[F_R2] / (n - 1)
+    total = 0.0
+    for i in range(n):
+        a = (xs1 - (-p[F_R1] + i * d1)) / (p[F_W] * d1)
+        mi = math.exp(-a * a)
+        for j in range(n):
+            b = (xs2 - (-p[F_R2] + j * d2)) / (p[F_W] * d2)
+            v = mi * math.exp(-b * b)
+            phi[i * n + j] = v
+            total += v
+    if total > 0.0:
+        for k in range(n * n):
+            phi[k] /= total
+    else:  # far outside every set: the nearest rule takes all
+        i = min(max(int(round((xs1 + p[F_R1]) / d1)), 0), n - 1)
+        j = min(max(int(round((xs2 + p[F_R2]) / d2)), 0), n - 1)
+        phi[i * n + j] = 1.0
+
+
+@jit
+def fac_law(t, u, w, p, phi):
+    """Eq. (38): ``(force, e1, e2, w.phi)``; ``phi`` receives the basis.
+
+    :math:`e_1 = x_{s1}`, :math:`e_2 = x_{s2} - \\alpha_1`, :math:`\\alpha_1 = -\\lambda_1 e_1`,
+    :math:`u = (-\\lambda_2 e_2 - e_1 - \\hat w^T\\phi + \\dot\\alpha_1)/\\theta` with
+    :math:`\\dot\\alpha_1 = -\\lambda_1 x_{s2}`.
+    """
+    xs1 = (u[0] - u[2]) - u[4]
+    xs2 = (u[1] - u[3]) - u[5]
+    e1 = xs1
+    e2 = xs2 + p[F_L1] * xs1
+    fac_basis(xs1, xs2, p, phi)
+    wphi = 0.0
+    for k in range(phi.size):
+        wphi += w[k] * phi[k]
+    force = (-p[F_L2] * e2 - e1 - wphi - p[F_L1] * xs2) / p[F_THETA]
+    return force, e1, e2, wphi
+
+
+@jit
+def fac_update_into(dw, t, w, u, p, phi):
+    """Adaptive law, :math:`\\dot{\\hat w} = \\gamma(e_2\\phi - \\sigma\\hat w)` (eq. 39, sign fixed)."""
+    force, e1, e2, wphi = fac_law(t, u, w, p, phi)
+    for k in range(w.size):
+        dw[k] = p[F_GAMMA] * (e2 * phi[k] - p[F_SIGMA] * w[k])
+
+
+@jit
+def fac_update(t, x, u, p):
+    """State derivative of the FAC block (its weights ``x``)."""
+    phi = np.empty(x.size)
+    dw = np.empty(x.size)
+    fac_update_into(dw, t, x, u, p, phi)
+    return dw
+
+
+@jit
+def fac_output(t, x, u, p):
+    """Outputs :data:`FAC_OUTPUTS`."""
+    phi = np.empty(x.size)
+    r = fac_law(t, u, x, p, phi)
+    y = np.empty(4)
+    for i in range(4):
+        y[i] = r[i]
+    return y
+
+
+def fac_block(params=None, theta: float = 1 / 240.0, name: str = "controller",
+              prefix: str = "fac") -> control.NonlinearIOSystem:
+    """The fuzzy adaptive comparator as a :class:`control.NonlinearIOSystem`.
+
+    States: the rule weights ``w0 .. w{n^2-1}``; inputs
+    :data:`CONTROLLER_INPUTS`; outputs :data:`FAC_OUTPUTS`; parameter keys
+    ``fac.*`` (``prefix``).
+    """
+    from .params import FACParams
+
+    params = FACParams() if params is None else params
+    n = fac_nstates(params.n_sets)
+    return make_block(fac_update, fac_output, lambda prm: pack_fac(prm, prefix),
+                      name=name, inputs=CONTROLLER_INPUTS, outputs=FAC_OUTPUTS,
+                      states=tuple(f"w{k}" for k in range(n)),
+                      params=fac_params(params, theta, prefix))

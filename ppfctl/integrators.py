@@ -34,7 +34,7 @@ import math
 import numpy as np
 
 from ._jit import jit
-from .controllers import proposed_law, proposed_xi
+from .controllers import fac_law, fac_update_into, proposed_law, proposed_xi
 from .plant import plant_accelerations, plant_output_into
 from .reference import reference_acceleration
 from .roads import bump_road, disturbance, random_road_rate, sine_road, table_road
@@ -43,7 +43,7 @@ __all__ = ["ROAD_KINDS", "CONTROLLER_KINDS", "METHODS", "rhs", "outputs", "outpu
            "funnel_ratio", "integrate"]
 
 ROAD_KINDS = {"random": 0, "bump": 1, "sine": 2, "file": 3}
-CONTROLLER_KINDS = {"passive": 0, "proposed": 1}
+CONTROLLER_KINDS = {"passive": 0, "proposed": 1, "fac": 2}
 METHODS = {"ros23": 0, "dopri5": 1, "rk4": 2, "euler": 3, "radau": 4}
 
 #: Integration status codes.
@@ -52,9 +52,10 @@ OK, BREACH, STEP_UNDERFLOW, NONFINITE, MAX_STEPS, DOMAIN = 0, 1, 2, 3, 4, 5
 
 @jit
 def _road(t, X, omega, road_kind, pw):
-    """``(zr, zr_dot)`` of the road at t (random road: state X[6])."""
+    """``(zr, zr_dot)`` of the road at t (random road: the last state)."""
     if road_kind == 0:
-        return X[6], random_road_rate(X[6], omega, pw)
+        zr = X[X.size - 1]
+        return zr, random_road_rate(zr, omega, pw)
     if road_kind == 1:
         return bump_road(t, pw)
     if road_kind == 2:
@@ -63,10 +64,20 @@ def _road(t, X, omega, road_kind, pw):
 
 
 @jit
-def _force(t, X, ctrl_kind, pc):
+def _n_ctrl(X, road_kind):
+    """Number of controller states (between the reference's and the road's)."""
+    return X.size - 6 - (1 if road_kind == 0 else 0)
+
+
+@jit
+def _force(t, X, kinds, pc):
     """Actuator force from the measured plant and reference states."""
-    if ctrl_kind == 1:
+    if kinds[1] == 1:
         return proposed_law(t, X, pc)[0]
+    if kinds[1] == 2:
+        nc = _n_ctrl(X, kinds[0])
+        phi = np.empty(nc)
+        return fac_law(t, X, X[6:6 + nc], pc, phi)[0]
     return 0.0
 
 
@@ -78,7 +89,7 @@ def rhs_into(dX, t, X, omega, kinds, pp, pr, pc, pw, pd):
     kernels, without allocating intermediate arrays.
     """
     zr, zr_dot = _road(t, X, omega, kinds[0], pw)
-    force = _force(t, X, kinds[1], pc)
+    force = _force(t, X, kinds, pc)
     a_s, a_u = plant_accelerations(X, force, zr, zr_dot, disturbance(t, pd), pp)
     dX[0] = X[1]
     dX[1] = a_s
@@ -87,8 +98,12 @@ def rhs_into(dX, t, X, omega, kinds, pp, pr, pc, pw, pd):
     dX[4] = X[5]
     # the reference is driven by the unsprung acceleration (eq. 6, 8)
     dX[5] = reference_acceleration(X[4], X[5], a_u, pr)
+    if kinds[1] == 2:
+        nc = _n_ctrl(X, kinds[0])
+        phi = np.empty(nc)
+        fac_update_into(dX[6:6 + nc], t, X[6:6 + nc], X, pc, phi)
     if kinds[0] == 0:
-        dX[6] = random_road_rate(X[6], omega, pw)
+        dX[X.size - 1] = random_road_rate(X[X.size - 1], omega, pw)
 
 
 @jit
@@ -107,22 +122,25 @@ def outputs_into(y, t, X, omega, kinds, pp, pr, pc, pw, pd):
     :func:`~ppfctl.controllers.proposed_output` and the road blocks)."""
     zr, zr_dot = _road(t, X, omega, kinds[0], pw)
     w = disturbance(t, pd)
-    if kinds[1] == 1:
-        c = proposed_law(t, X, pc)
-        force = c[0]
-    else:
-        force = 0.0
-    plant_output_into(y, X, force, zr, zr_dot, w, pp)
-    y[12] = X[4]
-    y[13] = X[5]
     k = 14
     if kinds[1] == 1:
+        c = proposed_law(t, X, pc)
         for j in range(12):
             y[k + j] = c[j]
         k += 12
+    elif kinds[1] == 2:
+        nc = _n_ctrl(X, kinds[0])
+        phi = np.empty(nc)
+        cf = fac_law(t, X, X[6:6 + nc], pc, phi)
+        for j in range(4):
+            y[k + j] = cf[j]
+        k += 4
     else:
         y[k] = 0.0
         k += 1
+    plant_output_into(y, X, y[14], zr, zr_dot, w, pp)
+    y[12] = X[4]
+    y[13] = X[5]
     y[k] = zr
     y[k + 1] = zr_dot
     y[k + 2] = w

@@ -29,7 +29,7 @@ from typing import Any, Mapping
 import numpy as np
 
 __all__ = [
-    "SuspensionParams", "BioinspiredParams", "PPF", "ControllerParams",
+    "SuspensionParams", "BioinspiredParams", "PPF", "ControllerParams", "FACParams",
     "RandomRoad", "BumpRoad", "SineRoad", "FileRoad", "Disturbance",
     "Scenario", "paper_scenario", "SCENARIOS", "KMH",
 ]
@@ -337,6 +337,55 @@ class ControllerParams:
         return (self.ppf1, self.ppf2, self.ppf3)
 
 
+@dataclass(frozen=True)
+class FACParams:
+    """Fuzzy adaptive comparator of ref. [31], eq. (38)-(39), with a standard FLS.
+
+    The paper specifies only eq. (38)-(39) (NOTES 9); every other choice is a
+    parameter here. The FLS has Gaussian memberships on the two tracking
+    states :math:`x_{s1} = z_1 - y_1`, :math:`x_{s2} = z_2 - y_2` (``n_sets``
+    evenly spaced centres on ``[-range, range]``, width ``width`` times the
+    spacing), product inference over all ``n_sets**2`` rules and
+    centre-average defuzzification, so :math:`\\phi` is a partition of unity.
+    The adaptive law uses the sign that makes :math:`\\dot V \\le 0` for eq. (40)
+    (eq. 39 as printed has the opposite sign; see the errata):
+    :math:`\\dot{\\hat w} = \\gamma (e_2\\phi - \\sigma\\hat w)`.
+
+    Parameters
+    ----------
+    lambda1, lambda2 : float
+        Gains of eq. (38), > 0.
+    n_sets : int
+        Membership functions per input (>= 2).
+    range_z1, range_z2 : float
+        Half-ranges of the centres on x_s1 [m] and x_s2 [m/s].
+    width : float
+        Gaussian width relative to the centre spacing.
+    gamma : float
+        Adaptation gain.
+    sigma : float
+        sigma-modification (0: none).
+    """
+
+    lambda1: float = 10.0
+    lambda2: float = 10.0
+    n_sets: int = 5
+    range_z1: float = 0.02
+    range_z2: float = 0.2
+    width: float = 1.0
+    gamma: float = 1.0
+    sigma: float = 0.0
+
+    def __post_init__(self) -> None:
+        o = "fac"
+        _finite(o, self)
+        _positive(o, self, "lambda1", "lambda2", "range_z1", "range_z2", "width")
+        _nonnegative(o, self, "gamma", "sigma")
+        if isinstance(self.n_sets, bool) or not isinstance(self.n_sets, (int, np.integer)) \
+                or self.n_sets < 2:
+            _fail(o, "n_sets", self.n_sets, "an integer >= 2")
+
+
 # --------------------------------------------------------------------------
 # Roads and the disturbance
 # --------------------------------------------------------------------------
@@ -527,7 +576,7 @@ class Scenario:
     name : str
         ``"random"``, ``"bump"``, ``"sine"`` or ``"file"`` for the paper's
         presets; free text otherwise.
-    plant, reference, controller, road, disturbance
+    plant, reference, controller, fac, road, disturbance
         The parameter sets.
     x0 : tuple of 4 floats
         Plant initial state :math:`[z_s, \\dot z_s, z_u, \\dot z_u]`.
@@ -541,6 +590,7 @@ class Scenario:
     plant: SuspensionParams = SuspensionParams()
     reference: BioinspiredParams = BioinspiredParams()
     controller: ControllerParams = ControllerParams()
+    fac: FACParams = FACParams()
     road: Road = RandomRoad()
     disturbance: Disturbance = Disturbance()
     x0: tuple = (0.0, 0.0, 0.0, 0.0)

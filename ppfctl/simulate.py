@@ -25,7 +25,7 @@ import numpy as np
 
 from . import integrators as _ig
 from .closedloop import closed_loop, loop_params, output_labels, state_labels
-from .controllers import pack_proposed
+from .controllers import pack_fac, pack_proposed
 from .metrics import METRIC_NAMES, run_metrics
 from .params import (BumpRoad, FileRoad, RandomRoad, Scenario, paper_scenario)
 from .plant import pack_plant
@@ -208,7 +208,8 @@ def _packed(controller: str, scn: Scenario):
     params = loop_params(controller, scn)
     pp = pack_plant(params)
     pr = pack_reference(params)
-    pc = pack_proposed(params) if controller == "proposed" else np.zeros(1)
+    pc = (pack_proposed(params) if controller == "proposed" else
+          pack_fac(params) if controller == "fac" else np.zeros(1))
     pw = np.asarray(params["road.p"], dtype=float)
     pd = np.asarray(params["disturbance.p"], dtype=float)
     kinds = np.array([_ig.ROAD_KINDS[scn.road.kind], _ig.CONTROLLER_KINDS[controller]],
@@ -280,7 +281,7 @@ def simulate(scenario: Scenario | str = "random", controller: str = "proposed", 
     ----------
     scenario : Scenario or {"random", "bump", "sine"}
         Parameter set, road and initial state (:func:`~ppfctl.params.paper_scenario`).
-    controller : {"proposed", "passive"}
+    controller : {"proposed", "passive", "fac"}
         Controller block.
     speed_kmh, duration, seed, x0, disturbance : optional
         Shorthands for the overrides ``road.speed_kmh``, ``duration``,
@@ -290,9 +291,9 @@ def simulate(scenario: Scenario | str = "random", controller: str = "proposed", 
     engine : {"default", "control"}
         The compiled engine, or python-control's ``input_output_response``.
     method : {"auto", "radau", "ros23", "dopri5", "rk4", "euler"}
-        Integrator of the default engine; ``"auto"`` is ``"dopri5"`` for the
-        passive loop and ``"radau"`` (Radau IIA, order 5, for stiff problems)
-        for a PPF controller. The control
+        Integrator of the default engine; ``"auto"`` is ``"radau"`` (Radau IIA,
+        order 5, for stiff problems) for the PPF controller and ``"dopri5"``
+        for the passive and FAC loops. The control
         engine uses SciPy's ``"Radau"`` for PPF loops and ``"RK45"`` for passive.
     rtol, atol : float
         Tolerances (both engines).
@@ -338,10 +339,14 @@ def simulate(scenario: Scenario | str = "random", controller: str = "proposed", 
     scn = resolve_scenario(scenario, speed_kmh=speed_kmh, duration=duration, seed=seed,
                            x0=x0, disturbance=disturbance, overrides=overrides)
     if method == "auto":
-        method = "dopri5" if controller == "passive" else "radau"
-    X0 = np.array(scn.x0 + scn.y0 + ((0.0,) if isinstance(scn.road, RandomRoad) else ()))
-    labels = output_labels(controller, scn)
+        # the PPF loop is stiff near its funnel walls; passive and FAC are not
+        method = "radau" if controller == "proposed" else "dopri5"
     slabels = state_labels(controller, scn)
+    n_ctrl = len(slabels) - 6 - (1 if isinstance(scn.road, RandomRoad) else 0)
+    # initial FAC weights are zero (no prior knowledge of the nonlinearity)
+    X0 = np.array(scn.x0 + scn.y0 + (0.0,) * n_ctrl
+                  + ((0.0,) if isinstance(scn.road, RandomRoad) else ()))
+    labels = output_labels(controller, scn)
     if engine == "control":
         return _simulate_control(scn, controller, X0, labels, slabels, rtol, atol,
                                  output_dt, h_max)
@@ -406,7 +411,7 @@ def _simulate_control(scn, controller, X0, labels, slabels, rtol, atol, output_d
         wall.terminal = True
         wall.direction = -1
         kw["events"] = [wall]
-    ivp = "RK45" if controller == "passive" else "Radau"
+    ivp = "Radau" if controller == "proposed" else "RK45"
     t0 = time.perf_counter()
     with np.errstate(invalid="ignore", divide="ignore"):
         resp = control.input_output_response(
