@@ -45,8 +45,7 @@ def main():
     print("|---|---:|---:|---:|---|---:|---:|")
     batch("passive", args.passive, args.workers)
     batch("proposed", args.proposed, args.workers)
-    print("\nController cost per evaluation, proposed vs FAC (paper: 204.6 s / 44.5 s = 4.6x): "
-          "not measured yet -- the FAC comparator arrives with the reproduction issue.")
+
 
 
 if __name__ == "__main__":

@@ -56,12 +56,56 @@ def against_control():
               f"{wb / wa:.0f}x | {ea:.1e} | {eb:.1e} |", flush=True)
 
 
+def controller_cost(n_eval=1_000_000):
+    """Cost of one controller evaluation (compiled kernels), proposed vs FAC."""
+    import numba
+    import numpy as np
+
+    from ppfctl.closedloop import loop_params
+    from ppfctl.controllers import fac_law, pack_fac, pack_proposed, proposed_law
+    from ppfctl.params import paper_scenario
+
+    scn = paper_scenario("random")
+    pcp = pack_proposed(loop_params("proposed", scn))
+    pcf = pack_fac(loop_params("fac", scn))
+    n = scn.fac.n_sets ** 2
+
+    @numba.njit
+    def run_p(k, u, p):
+        s = 0.0
+        for i in range(k):
+            s += proposed_law(1e-6 * i, u, p)[0]
+        return s
+
+    @numba.njit
+    def run_f(k, u, w, p):
+        s = 0.0
+        phi = np.empty(w.size)
+        for i in range(k):
+            s += fac_law(1e-6 * i, u, w, p, phi)[0]
+        return s
+
+    u = np.array([1e-4, 1e-3, 5e-5, 2e-3, 1e-4, 1e-3])
+    w = np.linspace(-1, 1, n)
+    run_p(10, u, pcp), run_f(10, u, w, pcf)
+    t0 = time.perf_counter()
+    run_p(n_eval, u, pcp)
+    tp = (time.perf_counter() - t0) / n_eval
+    t0 = time.perf_counter()
+    run_f(n_eval, u, w, pcf)
+    tf = (time.perf_counter() - t0) / n_eval
+    print(f"\ncontroller evaluation: proposed {tp * 1e9:.0f} ns, FAC ({n} rules) "
+          f"{tf * 1e9:.0f} ns: FAC/proposed = {tf / tp:.1f}x (paper's Table 4: "
+          f"204.6 s / 44.5 s = 4.6x per run)")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true", help="single runs only")
     args = ap.parse_args()
     print(f"machine: {platform.machine()}, {platform.processor() or 'cpu'}; python "
           f"{platform.python_version()}; ppfctl {ppfctl.__version__}")
+    controller_cost()
     single_runs()
     if not args.quick:
         against_control()
