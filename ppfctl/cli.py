@@ -17,7 +17,7 @@ from typing import Sequence
 __all__ = ["main", "build_parser"]
 
 ROADS = ("random", "bump", "sine", "file")
-REPRODUCE_TARGETS = ("table3", "table5")
+REPRODUCE_TARGETS = ("table3", "table5", "readings")
 
 
 class UsageError(ValueError):
@@ -349,7 +349,8 @@ def _cmd_verify(args) -> int:
 def _cmd_reproduce(args) -> int:
     from tqdm import tqdm
 
-    from .experiments import passive_table, write_report
+    from .experiments import READINGS, format_readings, passive_table, readings_table, \
+        write_report
 
     targets = list(args.targets)
     unknown = [t for t in targets if t not in REPRODUCE_TARGETS + ("all",)]
@@ -361,19 +362,24 @@ def _cmd_reproduce(args) -> int:
     if args.seeds < 1:
         raise UsageError(f"--seeds = {args.seeds} is invalid: must be >= 1")
     out = _out_dir(args.out)
-    per_table = 4 * args.seeds
-    bar = tqdm(total=per_table * len(targets), desc="reproduce", unit="run",
-               file=sys.stderr, disable=args.json and not sys.stderr.isatty())
-    tables = {}
+    total = sum(4 * len(READINGS) if t == "readings" else 4 * args.seeds for t in targets)
+    bar = tqdm(total=total, desc="reproduce", unit="run", file=sys.stderr,
+               disable=args.json and not sys.stderr.isatty())
+    tables, extra = {}, []
     for t in targets:
-        tables[t] = passive_table(t, seeds=range(args.seeds), duration=args.duration,
-                                  progress=lambda: bar.update(1))
+        if t == "readings":
+            tables[t] = readings_table(duration=args.duration, progress=lambda: bar.update(1))
+            extra.append(format_readings(tables[t]))
+        else:
+            tables[t] = passive_table(t, seeds=range(args.seeds), duration=args.duration,
+                                      progress=lambda: bar.update(1))
     bar.close()
     readings = ("Readings: Table 1 in the row-pair reading; eq. (56) with V in m/s and "
                 "unit-variance noise held 0.01 s, the same sequence (seed 0) at every "
                 "speed; Table 5's disturbance as a sprung-mass acceleration. "
-                "Only the passive columns are reproduced so far.")
-    path = write_report(out, tables, readings)
+                "Tables 3/5: only the passive columns so far; the proposed controller's "
+                "column is studied under the readings grid.")
+    path = write_report(out, tables, readings, extra=extra)
     if args.json:
         print(json.dumps(tables))
     else:

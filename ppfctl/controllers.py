@@ -46,6 +46,7 @@ PASSIVE_OUTPUTS = ("u",)
 C_K1, C_K2, C_K3, C_THETA, C_U2_EQ16, C_EXACT, C_CLIP, C_MARGIN = range(8)
 C_PPF = 8
 _PPF_LEN = 8  # rhoU0, rhoUinf, lU, rhoL0, rhoLinf, lL, delta_L, delta_U
+C_UMAX = C_PPF + 3 * _PPF_LEN  # actuator limit after the funnels (0: none)
 
 
 def proposed_params(p: ControllerParams, theta: float,
@@ -63,7 +64,7 @@ def proposed_params(p: ControllerParams, theta: float,
     out = {f"{prefix}.k1": p.k1, f"{prefix}.k2": p.k2, f"{prefix}.k3": p.k3,
            f"{prefix}.theta": theta, f"{prefix}.u2_form": p.u2_form,
            f"{prefix}.transform": p.transform, f"{prefix}.on_breach": p.on_breach,
-           f"{prefix}.clip_margin": p.clip_margin}
+           f"{prefix}.clip_margin": p.clip_margin, f"{prefix}.u_max": p.u_max}
     for i, f in enumerate(p.ppfs(), start=1):
         out[f"{prefix}.ppf{i}"] = f.upper() + f.lower() + (f.delta_L, f.delta_U)
     return out
@@ -79,6 +80,7 @@ def pack_proposed(params: Mapping, prefix: str = "controller") -> np.ndarray:
             g("clip_margin")]
     for i in (1, 2, 3):
         head.extend(g(f"ppf{i}"))
+    head.append(g("u_max") or 0.0)
     return np.array(head, dtype=float)
 
 
@@ -122,6 +124,8 @@ def proposed_law(t, u, p):
     e3 = u[1] - u2
     xi3, eps3 = _step(t, e3, p, 2)
     force = -p[C_K3] * eps3 / theta
+    if p[C_UMAX] > 0.0 and force == force:  # saturate; a NaN (breach) stays NaN
+        force = min(max(force, -p[C_UMAX]), p[C_UMAX])
     return force, u1, u2, e1, e2, e3, xi1, xi2, xi3, eps1, eps2, eps3
 
 

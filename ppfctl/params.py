@@ -301,6 +301,8 @@ class ControllerParams:
     clip_margin : float
         Relative margin used by ``"clip"``: :math:`\\xi` is held within
         :math:`(1 - \\text{margin})` of the bound.
+    u_max : float or None
+        Actuator force limit [N] (saturation of eq. 18's output); None: none.
     """
 
     k1: float = 0.01
@@ -314,6 +316,7 @@ class ControllerParams:
     m_s_nominal: float | None = None
     on_breach: str = "stop"
     clip_margin: float = 1e-6
+    u_max: float | None = None
 
     def __post_init__(self) -> None:
         o = "controller"
@@ -327,6 +330,8 @@ class ControllerParams:
         if self.m_s_nominal is not None and not (
                 math.isfinite(self.m_s_nominal) and self.m_s_nominal > 0):
             _fail(o, "m_s_nominal", self.m_s_nominal, "a finite number > 0 or None")
+        if self.u_max is not None and not (math.isfinite(self.u_max) and self.u_max > 0):
+            _fail(o, "u_max", self.u_max, "a finite number > 0 or None")
         for i in (1, 2, 3):
             p = getattr(self, f"ppf{i}")
             if not isinstance(p, PPF):

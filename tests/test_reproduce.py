@@ -34,3 +34,15 @@ def test_table3_scales_with_sqrt_speed():
 ])
 def test_compare_status(paper, ours, reason, status):
     assert compare(paper, ours, reason)["status"] == status
+
+
+def test_readings_grid_smoke():
+    """Every reading runs (short horizon) and reports its outcome per speed."""
+    from ppfctl.experiments import READINGS, readings_table
+    rows = readings_table(READINGS[:2], duration=0.3)
+    assert len(rows) == 8
+    for r in rows:
+        assert r["status"] in ("match", "explained", "unexplained")
+        assert r["max_real_eig"] == r["max_real_eig"]
+    base = [r for r in rows if r["reading"] == "baseline"]
+    assert all(r["max_real_eig"] > 0 for r in base)  # the unstable wheel-hop mode
