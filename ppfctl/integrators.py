@@ -47,7 +47,7 @@ CONTROLLER_KINDS = {"passive": 0, "proposed": 1, "fac": 2}
 METHODS = {"ros23": 0, "dopri5": 1, "rk4": 2, "euler": 3, "radau": 4}
 
 #: Integration status codes.
-OK, BREACH, STEP_UNDERFLOW, NONFINITE, MAX_STEPS, DOMAIN = 0, 1, 2, 3, 4, 5
+OK, BREACH, STEP_UNDERFLOW, NONFINITE, MAX_STEPS = 0, 1, 2, 3, 4
 
 
 @jit

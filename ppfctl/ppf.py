@@ -159,7 +159,7 @@ class PrescribedPerformance:
         return 0.5 * eps if self.exact else eps
 
     def margin(self, xi):
-        """Distance of :math:`\\xi` to the nearer bound, relative to that bound (1 at the centre... 0 on the bound)."""
+        """Distance of :math:`\\xi` to the nearer bound relative to that bound (0 on the wall)."""
         xi = np.asarray(xi, dtype=float)
         return np.minimum((self.ppf.delta_U - xi) / self.ppf.delta_U,
                           (xi + self.ppf.delta_L) / self.ppf.delta_L)

@@ -103,7 +103,6 @@ def _xi_dot_claims() -> list[Claim]:
         sp.Derivative(y2, t): -(f + g) / M - a_u,
     }
     xi1, xi2, xi3 = sp.symbols("xi1 xi2 xi3", real=True)
-    back = {x1: xi1 * r1 + y1 + x3, x2: xi2 * r2 + y2 + u1 + x4}  # z1, z2 of the proof
     printed = [
         (xi2 * r2 + u1 - xi1 * sp.diff(r1, t)) / r1,
         (theta * chi + theta * u + (f + g) / M - sp.diff(u1, t) - xi2 * sp.diff(r2, t)) / r2,
@@ -131,7 +130,6 @@ def _xi_dot_claims() -> list[Claim]:
             f"d/dt(e{i + 1}/rho{i + 1}) with eq. (2), (3), (8) substituted minus the "
             f"printed right-hand side simplifies to {sp.simplify(diff)}.{note}",
             {"difference": str(sp.simplify(diff))}))
-    _ = back  # z1 = xi1 rho1 + y1, z2 = xi2 rho2 + y2 + u1 are e1, e2 rearranged
     return out
 
 
@@ -237,15 +235,15 @@ def _eq37() -> Claim:
 
 
 def _fls_claims() -> list[Claim]:
-    e1, e2, lam1, lam2, wt, phi, Fx, wst = sp.symbols(
-        "e1 e2 lambda1 lambda2 w_tilde phi F w_star", real=True)
+    e1, e2, lam1, lam2, wt, phi, wst = sp.symbols(
+        "e1 e2 lambda1 lambda2 w_tilde phi w_star", real=True)
     # FAC (eq. 38-41), one weight; the FLS w* phi approximates theta chi + (f + g)/M
     alpha1 = -lam1 * e1
     what = wst - wt                      # w_hat = w* - w_tilde
     theta_u = -lam2 * e2 - e1 - what * phi + sp.Symbol("alpha1_dot")  # eq. (38) times theta
     e2dot = wst * phi + theta_u - sp.Symbol("alpha1_dot")
     results = []
-    for name, sign in (("printed", -1), ("corrected", 1)):
+    for sign in (-1, 1):
         what_dot = sign * e2 * phi      # eq. (39): -e2 phi as printed
         # V = e1^2/2 + e2^2/2 + w_tilde^2/2, w_tilde_dot = -w_hat_dot
         Vd = e1 * (e2 + alpha1) + e2 * e2dot + wt * (-what_dot)
@@ -262,7 +260,7 @@ def _fls_claims() -> list[Claim]:
         "-lambda2 e2^2. ppfctl's FAC uses the corrected sign.",
         {"printed": str(results[0]), "corrected": str(results[1])})
     # FAC with PPF (eq. 45-48)
-    s1, s2, g1, g2, rr = sp.symbols("s1 s2 gamma1 gamma2 r", real=True)
+    s1, s2, g1, g2 = sp.symbols("s1 s2 gamma1 gamma2", real=True)
     a2 = -g1 * s1
     r_theta_u = -g2 * s2 - s1 - (wst - wt) * phi + sp.Symbol("alpha2_dot")
     s2dot = wst * phi + r_theta_u - sp.Symbol("alpha2_dot")  # F ~ w* phi
@@ -276,7 +274,6 @@ def _fls_claims() -> list[Claim]:
         f"As printed (w_hat2_dot = -s2 phi2): V_s_dot = {res48[0]}; with +s2 phi2: "
         f"{res48[1]}. Eq. (46) has the same sign error as eq. (39); eq. (48)'s result holds "
         "with the corrected law.", {"printed": str(res48[0]), "corrected": str(res48[1])})
-    _ = (Fx, rr)
     # eq. (51): the completion of the square
     X, Y, c, d, e, rho = sp.symbols("X Y c d e rho", real=True)
     start = (g1 * c ** 2 * (X - d) ** 2 + g2 * (g1 * c * (X - d) + c * Y) ** 2

@@ -12,9 +12,8 @@ from dataclasses import dataclass, field
 import control
 import numpy as np
 
-from .closedloop import closed_loop
-from .controllers import proposed_law, pack_proposed
-from .closedloop import loop_params
+from .closedloop import closed_loop, loop_params
+from .controllers import pack_proposed, proposed_law
 from .params import Scenario
 from .symbolic import lemma1_bound
 
