@@ -82,14 +82,34 @@ def _force(t, X, kinds, pc):
 
 
 @jit
+def _fac_rates(dX, t, X, kinds, pc):
+    """The FAC's weight rates into ``dX`` (kept out of :func:`rhs_into`, whose
+    cost doubles when it holds an allocation, even on a branch not taken)."""
+    nc = _n_ctrl(X, kinds[0])
+    phi = np.empty(nc)
+    fac_update_into(dX[6:6 + nc], t, X[6:6 + nc], X, pc, phi)
+
+
+@jit
 def rhs_into(dX, t, X, omega, kinds, pp, pr, pc, pw, pd):
     """Closed-loop state derivative written into ``dX``; ``kinds = [road_kind, controller_kind]``.
 
     The signal flow of :func:`ppfctl.closed_loop`, through the blocks' own
-    kernels, without allocating intermediate arrays.
+    kernels, without allocating intermediate arrays. The road and controller
+    are chosen here rather than through :func:`_road`/:func:`_force`: a call
+    to a dispatching function costs more than this whole evaluation.
     """
-    zr, zr_dot = _road(t, X, omega, kinds[0], pw)
-    force = _force(t, X, kinds, pc)
+    if kinds[0] == 0:
+        zr = X[X.size - 1]
+        zr_dot = random_road_rate(zr, omega, pw)
+    else:
+        zr, zr_dot = _road(t, X, omega, kinds[0], pw)
+    if kinds[1] == 1:
+        force = proposed_law(t, X, pc)[0]
+    elif kinds[1] == 2:
+        force = _force(t, X, kinds, pc)
+    else:
+        force = 0.0
     a_s, a_u = plant_accelerations(X, force, zr, zr_dot, disturbance(t, pd), pp)
     dX[0] = X[1]
     dX[1] = a_s
@@ -99,11 +119,9 @@ def rhs_into(dX, t, X, omega, kinds, pp, pr, pc, pw, pd):
     # the reference is driven by the unsprung acceleration (eq. 6, 8)
     dX[5] = reference_acceleration(X[4], X[5], a_u, pr)
     if kinds[1] == 2:
-        nc = _n_ctrl(X, kinds[0])
-        phi = np.empty(nc)
-        fac_update_into(dX[6:6 + nc], t, X[6:6 + nc], X, pc, phi)
+        _fac_rates(dX, t, X, kinds, pc)
     if kinds[0] == 0:
-        dX[X.size - 1] = random_road_rate(X[X.size - 1], omega, pw)
+        dX[X.size - 1] = zr_dot
 
 
 @jit
