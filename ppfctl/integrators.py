@@ -133,6 +133,16 @@ def rhs(t, X, omega, kinds, pp, pr, pc, pw, pd):
 
 
 @jit
+def _fac_outputs(y, k, t, X, kinds, pc):
+    """The FAC's outputs into ``y[k:k+4]`` (out of line, as in :func:`_fac_rates`)."""
+    nc = _n_ctrl(X, kinds[0])
+    phi = np.empty(nc)
+    cf = fac_law(t, X, X[6:6 + nc], pc, phi)
+    for j in range(4):
+        y[k + j] = cf[j]
+
+
+@jit
 def outputs_into(y, t, X, omega, kinds, pp, pr, pc, pw, pd):
     """Fill ``y`` with all closed-loop outputs, in the order of
     :func:`ppfctl.closedloop.output_labels`, from the blocks' kernels
@@ -147,11 +157,7 @@ def outputs_into(y, t, X, omega, kinds, pp, pr, pc, pw, pd):
             y[k + j] = c[j]
         k += 12
     elif kinds[1] == 2:
-        nc = _n_ctrl(X, kinds[0])
-        phi = np.empty(nc)
-        cf = fac_law(t, X, X[6:6 + nc], pc, phi)
-        for j in range(4):
-            y[k + j] = cf[j]
+        _fac_outputs(y, k, t, X, kinds, pc)
         k += 4
     else:
         y[k] = 0.0
