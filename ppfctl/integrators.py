@@ -70,15 +70,11 @@ def _n_ctrl(X, road_kind):
 
 
 @jit
-def _force(t, X, kinds, pc):
-    """Actuator force from the measured plant and reference states."""
-    if kinds[1] == 1:
-        return proposed_law(t, X, pc)[0]
-    if kinds[1] == 2:
-        nc = _n_ctrl(X, kinds[0])
-        phi = np.empty(nc)
-        return fac_law(t, X, X[6:6 + nc], pc, phi)[0]
-    return 0.0
+def _fac_force(t, X, kinds, pc):
+    """The FAC's force (out of line: it allocates its basis vector)."""
+    nc = _n_ctrl(X, kinds[0])
+    phi = np.empty(nc)
+    return fac_law(t, X, X[6:6 + nc], pc, phi)[0]
 
 
 @jit
@@ -95,9 +91,11 @@ def rhs_into(dX, t, X, omega, kinds, pp, pr, pc, pw, pd):
     """Closed-loop state derivative written into ``dX``; ``kinds = [road_kind, controller_kind]``.
 
     The signal flow of :func:`ppfctl.closed_loop`, through the blocks' own
-    kernels, without allocating intermediate arrays. The road and controller
-    are chosen here rather than through :func:`_road`/:func:`_force`: a call
-    to a dispatching function costs more than this whole evaluation.
+    kernels, without allocating intermediate arrays. The common cases (random
+    road, passive or proposed controller) call their kernels here; the others
+    go through :func:`_road`, :func:`_fac_force` and :func:`_fac_rates`,
+    because code that may allocate or raise (``np.interp``, ``np.empty``)
+    makes this function about twice as slow even on branches not taken.
     """
     if kinds[0] == 0:
         zr = X[X.size - 1]
@@ -107,7 +105,7 @@ def rhs_into(dX, t, X, omega, kinds, pp, pr, pc, pw, pd):
     if kinds[1] == 1:
         force = proposed_law(t, X, pc)[0]
     elif kinds[1] == 2:
-        force = _force(t, X, kinds, pc)
+        force = _fac_force(t, X, kinds, pc)
     else:
         force = 0.0
     a_s, a_u = plant_accelerations(X, force, zr, zr_dot, disturbance(t, pd), pp)

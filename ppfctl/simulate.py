@@ -24,7 +24,8 @@ import control
 import numpy as np
 
 from . import integrators as _ig
-from .closedloop import closed_loop, loop_params, output_labels, state_labels
+from .closedloop import (_check_controller, closed_loop, loop_params, output_labels,
+                         state_labels)
 from .controllers import pack_fac, pack_proposed
 from .metrics import METRIC_NAMES, run_metrics
 from .params import (BumpRoad, FileRoad, RandomRoad, Scenario, paper_scenario)
@@ -163,8 +164,11 @@ def resolve_scenario(scenario: Scenario | str = "random", *,
 _DENSE = ("dopri5",)
 
 
-def _grid(scn: Scenario, output_dt: float, dense: bool):
+def _grid(scn: Scenario, output_dt: float, dense: bool, params: dict):
     """Output instants, integration stops and the held noise value on each interval.
+
+    `params` is the run's :func:`~ppfctl.closedloop.loop_params` (the noise
+    samples come from it, so they are drawn once per run).
 
     The stops are the input discontinuities (hold instants of the random road,
     the end of the bump, the samples of a file road) and, unless `dense`, the
@@ -193,7 +197,7 @@ def _grid(scn: Scenario, output_dt: float, dense: bool):
     stops = stops[keep]
     stops[-1] = T
     if isinstance(road, RandomRoad):
-        omega = loop_params("passive", scn)["noise.p"][1:]
+        omega = params["noise.p"][1:]
         # the midpoint of each interval picks its sample robustly; the final
         # instant gets the sample that starts there
         idx = np.append((0.5 * (stops[:-1] + stops[1:]) / road.hold_time).astype(int),
@@ -204,8 +208,7 @@ def _grid(scn: Scenario, output_dt: float, dense: bool):
     return t_out, stops, np.ascontiguousarray(seg, dtype=float)
 
 
-def _packed(controller: str, scn: Scenario):
-    params = loop_params(controller, scn)
+def _packed(controller: str, scn: Scenario, params: dict):
     pp = pack_plant(params)
     pr = pack_reference(params)
     pc = (pack_proposed(params) if controller == "proposed" else
@@ -218,10 +221,7 @@ def _packed(controller: str, scn: Scenario):
 
 
 def _validate(controller, engine, method, rtol, atol, output_dt, h, h_max, max_steps):
-    from .closedloop import CONTROLLERS
-    if controller not in CONTROLLERS:
-        raise ValueError(f"controller = {controller!r} is invalid: must be one of "
-                         + ", ".join(repr(c) for c in CONTROLLERS))
+    _check_controller(controller)
     if engine not in ENGINES:
         raise ValueError(f"engine = {engine!r} is invalid: must be one of "
                          + ", ".join(repr(e) for e in ENGINES))
@@ -350,8 +350,9 @@ def simulate(scenario: Scenario | str = "random", controller: str = "proposed", 
     if engine == "control":
         return _simulate_control(scn, controller, X0, labels, slabels, rtol, atol,
                                  output_dt, h_max)
-    t_out, stops, seg = _grid(scn, output_dt, dense=method in _DENSE)
-    kinds, pp, pr, pc, pw, pd = _packed(controller, scn)
+    params = loop_params(controller, scn)
+    t_out, stops, seg = _grid(scn, output_dt, method in _DENSE, params)
+    kinds, pp, pr, pc, pw, pd = _packed(controller, scn, params)
     clip = controller == "proposed" and scn.controller.on_breach == "clip"
     h0 = h if h is not None else (1e-4 if method == "dopri5" else 1e-5)
     hmax = math.inf if h_max is None else h_max
