@@ -8,16 +8,16 @@ signal name::
     reference --y1, y2--> controller --u--> plant
 
 State order: plant ``x1..x4``, reference ``y1, y2``, controller states (the
-FAC's rule weights ``w0..``; none for the proposed and passive controllers),
+FACs' rule weights ``w0..``; none for the proposed and passive controllers),
 road ``zr`` (random road only, always last).
 """
 from __future__ import annotations
 
 import control
 
-from .controllers import (CONTROLLER_INPUTS, FAC_OUTPUTS, PASSIVE_OUTPUTS,
-                          PROPOSED_OUTPUTS, fac_block, fac_nstates, fac_params,
-                          passive_block, proposed_block)
+from .controllers import (CONTROLLER_INPUTS, FAC_OUTPUTS, FAC_PPF_OUTPUTS,
+                          PASSIVE_OUTPUTS, PROPOSED_OUTPUTS, fac_block, fac_nstates,
+                          fac_params, passive_block, proposed_block)
 from .params import RandomRoad, Scenario, paper_scenario
 from .controllers import proposed_params
 from .plant import PLANT_OUTPUTS, PLANT_STATES, plant_block, plant_params
@@ -29,14 +29,24 @@ from .roads import (ROAD_OUTPUTS, disturbance_block, disturbance_params,
 __all__ = ["CONTROLLERS", "closed_loop", "loop_params", "output_labels", "state_labels"]
 
 #: Controllers that :func:`closed_loop` knows.
-CONTROLLERS = ("passive", "proposed", "fac")
-_CTRL_OUTPUTS = {"passive": PASSIVE_OUTPUTS, "proposed": PROPOSED_OUTPUTS, "fac": FAC_OUTPUTS}
+CONTROLLERS = ("passive", "proposed", "fac", "fac-ppf")
+_CTRL_OUTPUTS = {"passive": PASSIVE_OUTPUTS, "proposed": PROPOSED_OUTPUTS, "fac": FAC_OUTPUTS,
+                 "fac-ppf": FAC_PPF_OUTPUTS}
 
 
 def _check_controller(controller: str) -> None:
     if controller not in CONTROLLERS:
         raise ValueError(f"controller = {controller!r} is invalid: must be one of "
                          + ", ".join(repr(c) for c in CONTROLLERS))
+
+
+def _fac_ppf(controller: str, scenario: Scenario) -> dict:
+    """The funnel of the FAC with PPF: the proposed controller's first funnel
+    (its step-1 error is the same :math:`x_{s1} = z_1 - y_1`) and breach option."""
+    if controller != "fac-ppf":
+        return {}
+    c = scenario.controller
+    return {"ppf": c.ppf1, "on_breach": c.on_breach, "clip_margin": c.clip_margin}
 
 
 def output_labels(controller: str, scenario: Scenario) -> tuple[str, ...]:
@@ -52,7 +62,7 @@ def state_labels(controller: str, scenario: Scenario) -> tuple[str, ...]:
     _check_controller(controller)
     road = ("zr",) if isinstance(scenario.road, RandomRoad) else ()
     ctrl = tuple(f"w{k}" for k in range(fac_nstates(scenario.fac.n_sets))) \
-        if controller == "fac" else ()
+        if controller in ("fac", "fac-ppf") else ()
     return PLANT_STATES + REFERENCE_STATES + ctrl + road
 
 
@@ -66,8 +76,8 @@ def loop_params(controller: str, scenario: Scenario) -> dict:
     out = plant_params(scenario.plant) | reference_params(scenario.reference)
     if controller == "proposed":
         out |= proposed_params(scenario.controller, scenario.theta_nominal)
-    elif controller == "fac":
-        out |= fac_params(scenario.fac, scenario.theta_nominal)
+    elif controller in ("fac", "fac-ppf"):
+        out |= fac_params(scenario.fac, scenario.theta_nominal, **_fac_ppf(controller, scenario))
     out |= road_params(scenario.road, scenario.duration)
     out |= disturbance_params(scenario.disturbance, scenario.plant.m_s)
     return out
@@ -79,9 +89,11 @@ def closed_loop(controller: str = "proposed", scenario: Scenario | str | None = 
 
     Parameters
     ----------
-    controller : {"proposed", "passive", "fac"}
-        The approximation-free controller of eq. (13)-(18), no actuator, or the
-        fuzzy adaptive comparator of eq. (38)-(39) (:class:`~ppfctl.params.FACParams`).
+    controller : {"proposed", "passive", "fac", "fac-ppf"}
+        The approximation-free controller of eq. (13)-(18), no actuator, the
+        fuzzy adaptive comparator of eq. (38)-(39) (:class:`~ppfctl.params.FACParams`),
+        or the FAC with PPF of eq. (42)-(46) (FACParams' gains as
+        :math:`\\gamma_1, \\gamma_2`, the funnel ``controller.ppf1``).
     scenario : Scenario or str, optional
         Parameters, road and disturbance; a name is passed to
         :func:`~ppfctl.params.paper_scenario`. Default: the random road.
@@ -112,8 +124,9 @@ def closed_loop(controller: str = "proposed", scenario: Scenario | str | None = 
     reference = reference_block(scenario.reference)
     if controller == "proposed":
         ctrl = proposed_block(scenario.controller, scenario.theta_nominal)
-    elif controller == "fac":
-        ctrl = fac_block(scenario.fac, scenario.theta_nominal)
+    elif controller in ("fac", "fac-ppf"):
+        ctrl = fac_block(scenario.fac, scenario.theta_nominal,
+                         **_fac_ppf(controller, scenario))
     else:
         ctrl = passive_block()
     ctrl_out = _CTRL_OUTPUTS[controller]

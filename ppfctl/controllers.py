@@ -1,4 +1,5 @@
-"""Controllers: the approximation-free controller (eq. 13-18) and passive.
+"""Controllers: the approximation-free controller (eq. 13-18), passive, and the
+fuzzy adaptive comparators (FAC, eq. 38-39; FAC with PPF, eq. 42-46).
 
 The approximation-free controller is static (no states): at time t it maps
 the measured plant state and the reference state to the force ``u`` through
@@ -24,16 +25,17 @@ from ._jit import jit
 from ._nlsys import make_block
 from .params import ControllerParams
 from .plant import PLANT_STATES
-from .ppf import normalized_error, performance, transform
+from .ppf import (normalized_error, normalized_error_dot, performance,
+                  performance_dot, transform, transform_derivative)
 from .reference import REFERENCE_OUTPUTS
 
 __all__ = [
     "CONTROLLER_INPUTS", "PROPOSED_OUTPUTS", "PASSIVE_OUTPUTS",
     "proposed_params", "pack_proposed", "proposed_law", "proposed_output",
     "proposed_xi",
-    "proposed_block", "passive_output", "passive_block", "FAC_OUTPUTS", "fac_params",
-    "pack_fac", "fac_nstates", "fac_basis", "fac_law", "fac_update", "fac_output",
-    "fac_block",
+    "proposed_block", "passive_output", "passive_block", "FAC_OUTPUTS",
+    "FAC_PPF_OUTPUTS", "fac_params", "pack_fac", "fac_nstates", "fac_basis", "fac_funnel",
+    "fac_law", "fac_update", "fac_output", "fac_block",
 ]
 
 #: Measured signals every feedback controller receives.
@@ -233,27 +235,61 @@ def passive_block(name: str = "controller") -> control.NonlinearIOSystem:
 
 
 # --------------------------------------------------------------------------
-# Fuzzy adaptive comparator, eq. (38)-(39) (ref. [31])
+# Fuzzy adaptive comparator, eq. (38)-(39) (ref. [31]), and FAC with PPF,
+# eq. (42)-(46)
 # --------------------------------------------------------------------------
 FAC_OUTPUTS = ("u", "e1", "e2", "fls")
-# packed: lambda1, lambda2, theta, n_sets, range_z1, range_z2, width, gamma, sigma
+#: Outputs of the FAC with PPF: s1, s2 of eq. (45) and the normalised error.
+FAC_PPF_OUTPUTS = ("u", "s1", "s2", "fls", "xi1")
+# packed: lambda1, lambda2, theta, n_sets, range_z1, range_z2, width, gamma, sigma,
+# then the PPF of eq. (42) (flag, clip, clip margin, and the 8 funnel numbers of
+# the proposed controller's layout: rhoU0, rhoUinf, lU, rhoL0, rhoLinf, lL, dL, dU)
 F_L1, F_L2, F_THETA, F_N, F_R1, F_R2, F_W, F_GAMMA, F_SIGMA = range(9)
+F_PPF_ON, F_CLIP, F_MARGIN, F_RHO = 9, 10, 11, 12
+_F_LEN = F_RHO + _PPF_LEN
 
 
-def fac_params(p, theta: float, prefix: str = "fac") -> dict:
-    """Block parameters of the fuzzy adaptive comparator (:class:`~ppfctl.params.FACParams`)."""
-    return {f"{prefix}.lambda1": p.lambda1, f"{prefix}.lambda2": p.lambda2,
-            f"{prefix}.theta": theta, f"{prefix}.n_sets": p.n_sets,
-            f"{prefix}.range_z1": p.range_z1, f"{prefix}.range_z2": p.range_z2,
-            f"{prefix}.width": p.width, f"{prefix}.gamma": p.gamma,
-            f"{prefix}.sigma": p.sigma}
+def fac_params(p, theta: float, prefix: str = "fac", ppf=None,
+               on_breach: str = "stop", clip_margin: float = 1e-6) -> dict:
+    """Block parameters of the fuzzy adaptive comparator (:class:`~ppfctl.params.FACParams`).
+
+    Parameters
+    ----------
+    p : FACParams
+        Gains and the fuzzy logic system.
+    theta : float
+        :math:`1/m_s` the controller uses.
+    prefix : str
+        Key prefix.
+    ppf : PPF, optional
+        The funnel of eq. (42) on :math:`x_{s1}`; given, the block is the FAC
+        with PPF of eq. (45)-(46).
+    on_breach, clip_margin :
+        As :class:`~ppfctl.params.ControllerParams` (with `ppf` only).
+    """
+    out = {f"{prefix}.lambda1": p.lambda1, f"{prefix}.lambda2": p.lambda2,
+           f"{prefix}.theta": theta, f"{prefix}.n_sets": p.n_sets,
+           f"{prefix}.range_z1": p.range_z1, f"{prefix}.range_z2": p.range_z2,
+           f"{prefix}.width": p.width, f"{prefix}.gamma": p.gamma,
+           f"{prefix}.sigma": p.sigma}
+    if ppf is not None:
+        out |= {f"{prefix}.ppf": ppf.upper() + ppf.lower() + (ppf.delta_L, ppf.delta_U),
+                f"{prefix}.on_breach": on_breach, f"{prefix}.clip_margin": clip_margin}
+    return out
 
 
 def pack_fac(params: Mapping, prefix: str = "fac") -> np.ndarray:
-    """Packed parameter vector of the FAC."""
+    """Packed parameter vector of the FAC (with its PPF when the keys hold one)."""
     keys = ("lambda1", "lambda2", "theta", "n_sets", "range_z1", "range_z2", "width",
             "gamma", "sigma")
-    return np.array([params[f"{prefix}.{k}"] for k in keys], dtype=float)
+    p = np.zeros(_F_LEN)
+    p[:F_PPF_ON] = [params[f"{prefix}.{k}"] for k in keys]
+    if f"{prefix}.ppf" in params:
+        p[F_PPF_ON] = 1.0
+        p[F_CLIP] = 1.0 if params[f"{prefix}.on_breach"] == "clip" else 0.0
+        p[F_MARGIN] = params[f"{prefix}.clip_margin"]
+        p[F_RHO:] = params[f"{prefix}.ppf"]
+    return p
 
 
 def fac_nstates(n_sets: int) -> int:
@@ -291,29 +327,70 @@ def fac_basis(xs1, xs2, p, phi):
 
 
 @jit
-def fac_law(t, u, w, p, phi):
-    """Eq. (38): ``(force, e1, e2, w.phi)``; ``phi`` receives the basis.
+def fac_funnel(t, xs1, xs2, p):
+    """The PPF coordinates of eq. (42)-(44): ``(xi, eps_s1, eps_s2, r)``.
 
-    :math:`e_1 = x_{s1}`, :math:`e_2 = x_{s2} - \\alpha_1`, :math:`\\alpha_1 = -\\lambda_1 e_1`,
+    :math:`\\xi` is the normalised :math:`x_{s1}` (Remark 1's form, so an
+    asymmetric funnel is honoured; :math:`x_{s1}/\\rho` when symmetric),
+    :math:`\\varepsilon_{s1} = \\ln((a+\\xi)/(b-\\xi))` (eq. 42),
+    :math:`\\varepsilon_{s2} = \\dot\\varepsilon_{s1}` (eq. 43) and
+    :math:`r = \\partial\\varepsilon_{s2}/\\partial\\dot x_{s2}`, the factor of
+    :math:`\\theta u` in eq. (44). NaN beyond the funnel unless clipping.
+    """
+    b = F_RHO
+    ru = performance(t, p[b], p[b + 1], p[b + 2])
+    rl = performance(t, p[b + 3], p[b + 4], p[b + 5])
+    ru_dot = performance_dot(t, p[b], p[b + 1], p[b + 2])
+    rl_dot = performance_dot(t, p[b + 3], p[b + 4], p[b + 5])
+    dl, du = p[b + 6], p[b + 7]
+    xi = normalized_error(xs1, ru, rl)
+    if p[F_CLIP] != 0.0:
+        m = 1.0 - p[F_MARGIN]
+        xi = min(max(xi, -dl * m), du * m)
+    xi_dot = normalized_error_dot(xs1, xs2, ru, rl, ru_dot, rl_dot)
+    d = transform_derivative(xi, dl, du, False)
+    return xi, transform(xi, dl, du, False), d * xi_dot, d / (0.5 * (ru + rl))
+
+
+@jit
+def fac_law(t, u, w, p, phi):
+    """Eq. (38), or eq. (45) with the PPF: ``(force, e1, e2, w.phi, xi)``; ``phi``
+    receives the basis.
+
+    FAC: :math:`e_1 = x_{s1}`, :math:`e_2 = x_{s2} - \\alpha_1`,
+    :math:`\\alpha_1 = -\\lambda_1 e_1`,
     :math:`u = (-\\lambda_2 e_2 - e_1 - \\hat w^T\\phi + \\dot\\alpha_1)/\\theta` with
-    :math:`\\dot\\alpha_1 = -\\lambda_1 x_{s2}`.
+    :math:`\\dot\\alpha_1 = -\\lambda_1 x_{s2}`; ``xi`` is 0.
+
+    FAC with PPF (:func:`fac_funnel`): :math:`s_1 = \\varepsilon_{s1}`,
+    :math:`s_2 = \\varepsilon_{s2} - \\alpha_2`, :math:`\\alpha_2 = -\\gamma_1 s_1`,
+    :math:`u = (-\\gamma_2 s_2 - s_1 - \\hat w^T\\phi + \\dot\\alpha_2)/(r\\theta)` with
+    :math:`\\dot\\alpha_2 = -\\gamma_1\\varepsilon_{s2}`; :math:`\\gamma_{1,2}` are
+    ``lambda1, lambda2`` and ``(e1, e2)`` carry :math:`(s_1, s_2)`. The FLS has the
+    same inputs :math:`(x_{s1}, x_{s2})` in both.
     """
     xs1 = (u[0] - u[2]) - u[4]
     xs2 = (u[1] - u[3]) - u[5]
-    e1 = xs1
-    e2 = xs2 + p[F_L1] * xs1
     fac_basis(xs1, xs2, p, phi)
     wphi = 0.0
     for k in range(phi.size):
         wphi += w[k] * phi[k]
-    force = (-p[F_L2] * e2 - e1 - wphi - p[F_L1] * xs2) / p[F_THETA]
-    return force, e1, e2, wphi
+    if p[F_PPF_ON] == 0.0:
+        e1 = xs1
+        e2 = xs2 + p[F_L1] * xs1
+        force = (-p[F_L2] * e2 - e1 - wphi - p[F_L1] * xs2) / p[F_THETA]
+        return force, e1, e2, wphi, 0.0
+    xi, s1, eps2, r = fac_funnel(t, xs1, xs2, p)
+    s2 = eps2 + p[F_L1] * s1
+    force = (-p[F_L2] * s2 - s1 - wphi - p[F_L1] * eps2) / (r * p[F_THETA])
+    return force, s1, s2, wphi, xi
 
 
 @jit
 def fac_update_into(dw, t, w, u, p, phi):
-    """Adaptive law, :math:`\\dot{\\hat w} = \\gamma(e_2\\phi - \\sigma\\hat w)` (eq. 39, sign fixed)."""
-    force, e1, e2, wphi = fac_law(t, u, w, p, phi)
+    """Adaptive law, :math:`\\dot{\\hat w} = \\gamma(e_2\\phi - \\sigma\\hat w)`
+    (eq. 39, sign fixed), or with :math:`s_2` for :math:`e_2` (eq. 46, sign fixed)."""
+    e2 = fac_law(t, u, w, p, phi)[2]
     for k in range(w.size):
         dw[k] = p[F_GAMMA] * (e2 * phi[k] - p[F_SIGMA] * w[k])
 
@@ -329,28 +406,54 @@ def fac_update(t, x, u, p):
 
 @jit
 def fac_output(t, x, u, p):
-    """Outputs :data:`FAC_OUTPUTS`."""
+    """Outputs :data:`FAC_OUTPUTS`, or :data:`FAC_PPF_OUTPUTS` with the PPF."""
     phi = np.empty(x.size)
     r = fac_law(t, u, x, p, phi)
-    y = np.empty(4)
-    for i in range(4):
+    n = 5 if p[F_PPF_ON] != 0.0 else 4
+    y = np.empty(n)
+    for i in range(n):
         y[i] = r[i]
     return y
 
 
 def fac_block(params=None, theta: float = 1 / 240.0, name: str = "controller",
-              prefix: str = "fac") -> control.NonlinearIOSystem:
+              prefix: str = "fac", ppf=None, on_breach: str = "stop",
+              clip_margin: float = 1e-6) -> control.NonlinearIOSystem:
     """The fuzzy adaptive comparator as a :class:`control.NonlinearIOSystem`.
 
-    States: the rule weights ``w0 .. w{n^2-1}``; inputs
-    :data:`CONTROLLER_INPUTS`; outputs :data:`FAC_OUTPUTS`; parameter keys
-    ``fac.*`` (``prefix``).
+    Parameters
+    ----------
+    params : FACParams, optional
+        Gains and fuzzy logic system (default :class:`~ppfctl.params.FACParams`).
+    theta : float
+        :math:`1/m_s` the controller uses.
+    name, prefix : str
+        System name and parameter-key prefix (``fac.*``).
+    ppf : PPF, optional
+        With a funnel on :math:`x_{s1}`, the FAC with PPF of eq. (42)-(46).
+    on_breach, clip_margin :
+        Breach handling of the PPF (:class:`~ppfctl.params.ControllerParams`).
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        States: the rule weights ``w0 .. w{n^2-1}``; inputs
+        :data:`CONTROLLER_INPUTS`; outputs :data:`FAC_OUTPUTS` (with `ppf`:
+        :data:`FAC_PPF_OUTPUTS`).
+
+    Examples
+    --------
+    >>> from ppfctl.controllers import fac_block
+    >>> from ppfctl.params import PPF
+    >>> fac_block().nstates, fac_block(ppf=PPF(0.1, 0.01, 5.0)).output_labels[-1]
+    (25, 'xi1')
     """
     from .params import FACParams
 
     params = FACParams() if params is None else params
     n = fac_nstates(params.n_sets)
     return make_block(fac_update, fac_output, lambda prm: pack_fac(prm, prefix),
-                      name=name, inputs=CONTROLLER_INPUTS, outputs=FAC_OUTPUTS,
+                      name=name, inputs=CONTROLLER_INPUTS,
+                      outputs=FAC_OUTPUTS if ppf is None else FAC_PPF_OUTPUTS,
                       states=tuple(f"w{k}" for k in range(n)),
-                      params=fac_params(params, theta, prefix))
+                      params=fac_params(params, theta, prefix, ppf, on_breach, clip_margin))

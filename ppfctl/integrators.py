@@ -34,7 +34,8 @@ import math
 import numpy as np
 
 from ._jit import jit
-from .controllers import fac_law, fac_update_into, proposed_law, proposed_xi
+from .controllers import (F_CLIP, F_PPF_ON, F_RHO, fac_funnel, fac_law, fac_update_into,
+                          proposed_law, proposed_xi)
 from .plant import plant_accelerations, plant_output_into
 from .reference import reference_acceleration
 from .roads import bump_road, disturbance, random_road_rate, sine_road, table_road
@@ -43,7 +44,8 @@ __all__ = ["ROAD_KINDS", "CONTROLLER_KINDS", "METHODS", "rhs", "outputs", "outpu
            "funnel_ratio", "integrate"]
 
 ROAD_KINDS = {"random": 0, "bump": 1, "sine": 2, "file": 3}
-CONTROLLER_KINDS = {"passive": 0, "proposed": 1, "fac": 2}
+# the FAC with PPF is the FAC's kernel with its funnel switched on in the packed vector
+CONTROLLER_KINDS = {"passive": 0, "proposed": 1, "fac": 2, "fac-ppf": 2}
 METHODS = {"ros23": 0, "dopri5": 1, "rk4": 2, "euler": 3, "radau": 4}
 
 #: Integration status codes.
@@ -132,12 +134,15 @@ def rhs(t, X, omega, kinds, pp, pr, pc, pw, pd):
 
 @jit
 def _fac_outputs(y, k, t, X, kinds, pc):
-    """The FAC's outputs into ``y[k:k+4]`` (out of line, as in :func:`_fac_rates`)."""
+    """The FAC's outputs into ``y[k:]`` (out of line, as in :func:`_fac_rates`);
+    returns their number (4, or 5 with the PPF)."""
     nc = _n_ctrl(X, kinds[0])
     phi = np.empty(nc)
     cf = fac_law(t, X, X[6:6 + nc], pc, phi)
-    for j in range(4):
+    n = 5 if pc[F_PPF_ON] != 0.0 else 4
+    for j in range(n):
         y[k + j] = cf[j]
+    return n
 
 
 @jit
@@ -155,8 +160,7 @@ def outputs_into(y, t, X, omega, kinds, pp, pr, pc, pw, pd):
             y[k + j] = c[j]
         k += 12
     elif kinds[1] == 2:
-        _fac_outputs(y, k, t, X, kinds, pc)
-        k += 4
+        k += _fac_outputs(y, k, t, X, kinds, pc)
     else:
         y[k] = 0.0
         k += 1
@@ -179,13 +183,25 @@ def outputs(t, X, omega, kinds, pp, pr, pc, pw, pd, nout):
 
 
 @jit
+def _fac_funnel_ratio(t, X, pc):
+    """:math:`|\\xi|/\\delta` of the FAC with PPF (unclipped: a breach is >= 1)."""
+    p = pc.copy()
+    p[F_CLIP] = 0.0
+    xi = fac_funnel(t, (X[0] - X[2]) - X[4], (X[1] - X[3]) - X[5], p)[0]
+    dl, du = p[F_RHO + 6], p[F_RHO + 7]
+    return xi / du if xi >= 0 else -xi / dl
+
+
+@jit
 def funnel_ratio(t, X, kinds, pc):
     """Funnel usage: ``(r, i)`` with r the largest :math:`|\\xi_i|/\\delta_i`.
 
     ``i`` is the first step (1-3) at or beyond its wall if there is one (a
     later step is then NaN), else the step nearest its wall; ``(0, 0)``
-    without a PPF controller.
+    without a PPF controller. The FAC with PPF has one funnel (step 1).
     """
+    if kinds[1] == 2 and pc[F_PPF_ON] != 0.0:
+        return _fac_funnel_ratio(t, X, pc), 1
     if kinds[1] != 1:
         return 0.0, 0
     r = proposed_xi(t, X[0:6].copy(), pc)

@@ -160,6 +160,9 @@ def resolve_scenario(scenario: Scenario | str = "random", *,
     return scn
 
 
+#: Controllers with funnels (their breaches are detected; ``controller.on_breach``).
+_PPF_CONTROLLERS = ("proposed", "fac-ppf")
+
 #: Methods whose steps may cross output instants (cubic Hermite dense output).
 _DENSE = ("dopri5",)
 
@@ -212,7 +215,7 @@ def _packed(controller: str, scn: Scenario, params: dict):
     pp = pack_plant(params)
     pr = pack_reference(params)
     pc = (pack_proposed(params) if controller == "proposed" else
-          pack_fac(params) if controller == "fac" else np.zeros(1))
+          pack_fac(params) if controller in ("fac", "fac-ppf") else np.zeros(1))
     pw = np.asarray(params["road.p"], dtype=float)
     pd = np.asarray(params["disturbance.p"], dtype=float)
     kinds = np.array([_ig.ROAD_KINDS[scn.road.kind], _ig.CONTROLLER_KINDS[controller]],
@@ -281,8 +284,8 @@ def simulate(scenario: Scenario | str = "random", controller: str = "proposed", 
     ----------
     scenario : Scenario or {"random", "bump", "sine"}
         Parameter set, road and initial state (:func:`~ppfctl.params.paper_scenario`).
-    controller : {"proposed", "passive", "fac"}
-        Controller block.
+    controller : {"proposed", "passive", "fac", "fac-ppf"}
+        Controller block (:func:`~ppfctl.closedloop.closed_loop`).
     speed_kmh, duration, seed, x0, disturbance : optional
         Shorthands for the overrides ``road.speed_kmh``, ``duration``,
         ``road.seed``, ``x0`` and ``disturbance.enabled``.
@@ -292,8 +295,8 @@ def simulate(scenario: Scenario | str = "random", controller: str = "proposed", 
         The compiled engine, or python-control's ``input_output_response``.
     method : {"auto", "radau", "ros23", "dopri5", "rk4", "euler"}
         Integrator of the default engine; ``"auto"`` is ``"radau"`` (Radau IIA,
-        order 5, for stiff problems) for the PPF controller and ``"dopri5"``
-        for the passive and FAC loops. The control
+        order 5, for stiff problems) for the PPF controllers (proposed,
+        FAC with PPF) and ``"dopri5"`` for the passive and FAC loops. The control
         engine uses SciPy's ``"Radau"`` for PPF loops and ``"RK45"`` for passive.
     rtol, atol : float
         Tolerances (both engines).
@@ -339,8 +342,8 @@ def simulate(scenario: Scenario | str = "random", controller: str = "proposed", 
     scn = resolve_scenario(scenario, speed_kmh=speed_kmh, duration=duration, seed=seed,
                            x0=x0, disturbance=disturbance, overrides=overrides)
     if method == "auto":
-        # the PPF loop is stiff near its funnel walls; passive and FAC are not
-        method = "radau" if controller == "proposed" else "dopri5"
+        # the PPF loops are stiff near their funnel walls; passive and FAC are not
+        method = "radau" if controller in _PPF_CONTROLLERS else "dopri5"
     slabels = state_labels(controller, scn)
     n_ctrl = len(slabels) - 6 - (1 if isinstance(scn.road, RandomRoad) else 0)
     # initial FAC weights are zero (no prior knowledge of the nonlinearity)
@@ -353,7 +356,7 @@ def simulate(scenario: Scenario | str = "random", controller: str = "proposed", 
     params = loop_params(controller, scn)
     t_out, stops, seg = _grid(scn, output_dt, method in _DENSE, params)
     kinds, pp, pr, pc, pw, pd = _packed(controller, scn, params)
-    clip = controller == "proposed" and scn.controller.on_breach == "clip"
+    clip = controller in _PPF_CONTROLLERS and scn.controller.on_breach == "clip"
     h0 = h if h is not None else (1e-4 if method == "dopri5" else 1e-5)
     hmax = math.inf if h_max is None else h_max
     t0 = time.perf_counter()
@@ -387,7 +390,7 @@ def _simulate_control(scn, controller, X0, labels, slabels, rtol, atol, output_d
     stage beyond the wall cannot put NaN into python-control's static loop
     (which would raise "algebraic loop detected").
     """
-    stop_at_wall = controller == "proposed" and scn.controller.on_breach == "stop"
+    stop_at_wall = controller in _PPF_CONTROLLERS and scn.controller.on_breach == "stop"
     sim_scn = scn.with_overrides({"controller.on_breach": "clip"}) if stop_at_wall else scn
     sys = closed_loop(controller, sim_scn)
     n = int(math.floor(scn.duration / output_dt + 1e-9))
@@ -400,19 +403,18 @@ def _simulate_control(scn, controller, X0, labels, slabels, rtol, atol, output_d
     elif isinstance(scn.road, RandomRoad):
         kw["max_step"] = scn.road.hold_time  # do not step over a whole held sample
     if stop_at_wall:
-        pc = pack_proposed(loop_params(controller, scn))
+        kinds, _, _, pc, _, _ = _packed(controller, scn, loop_params(controller, scn))
         calls = []  # (|g|, t, step) of every evaluation: the root is the event
 
         def wall(t, x):
-            r = _ig.proposed_xi(float(t), np.asarray(x[:6], dtype=float), pc)
-            i = int(np.argmax(r))
-            g = 1.0 - float(r[i]) if math.isfinite(r[i]) else -1.0
-            calls.append((abs(g), float(t), i + 1))
+            r, i = _ig.funnel_ratio(float(t), np.asarray(x, dtype=float), kinds, pc)
+            g = 1.0 - float(r) if math.isfinite(r) else -1.0
+            calls.append((abs(g), float(t), i))
             return g
         wall.terminal = True
         wall.direction = -1
         kw["events"] = [wall]
-    ivp = "Radau" if controller == "proposed" else "RK45"
+    ivp = "Radau" if controller in _PPF_CONTROLLERS else "RK45"
     t0 = time.perf_counter()
     with np.errstate(invalid="ignore", divide="ignore"):
         resp = control.input_output_response(
@@ -425,10 +427,10 @@ def _simulate_control(scn, controller, X0, labels, slabels, rtol, atol, output_d
     # find the first sample outside a funnel or not finite, and cut there
     bad = ~np.all(np.isfinite(Y), axis=0)
     worst, breach, message = 0.0, None, (resp.message or "")
-    if controller == "proposed":
+    if controller in _PPF_CONTROLLERS:
         c = scn.controller
         ratios = []
-        for i, f in enumerate(c.ppfs(), start=1):
+        for i, f in enumerate(c.ppfs()[:3 if controller == "proposed" else 1], start=1):
             xi = Y[labels.index(f"xi{i}")]
             with np.errstate(invalid="ignore"):
                 ratios.append(np.where(xi >= 0, xi / f.delta_U, -xi / f.delta_L))

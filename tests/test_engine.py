@@ -162,7 +162,7 @@ _VALID_IC = {"controller.ppf2.rho0": 2.0}
 
 
 @pytest.mark.parametrize("road", ["random", "bump", "sine", "file"])
-@pytest.mark.parametrize("controller", ["passive", "proposed", "fac"])
+@pytest.mark.parametrize("controller", ["passive", "proposed", "fac", "fac-ppf"])
 def test_engines_agree_on_every_block_combination(road, controller):
     """Both engines on every road block x controller block (0.2 s each).
 

@@ -68,3 +68,63 @@ def test_adaptive_law_sign_on_a_toy_plant(sign, monotone):
         assert e1[-1] ** 2 + e2[-1] ** 2 < 1e-2 * (e1[0] ** 2 + e2[0] ** 2)
     else:
         assert rises > 1e-3
+
+
+def _ppf_pack(ppf, gains=(10.0, 10.0)):
+    fp = FACParams(lambda1=gains[0], lambda2=gains[1])
+    return pack_fac(fac_params(fp, 1 / 240.0, ppf=ppf)), fp
+
+
+@pytest.mark.parametrize("lower", [None, 0.002])
+def test_fac_ppf_coordinates_follow_eq_42_43(lower):
+    """s1 = ln((a+xi)/(b-xi)) (eq. 42); eps_s2 is the time derivative of s1
+    along a trajectory (eq. 43); r is the factor of x_s2' in eps_s2' (eq. 44)."""
+    from ppfctl.controllers import fac_funnel
+    from ppfctl.params import PPF
+
+    ppf = PPF(0.05, 0.005, 3.0, delta_L=0.8, delta_U=1.2,
+              **({} if lower is None else dict(lower_rho0=lower, lower_rho_inf=lower,
+                                                lower_l=0.0)))
+    p, _ = _ppf_pack(ppf)
+    traj = lambda t: (0.01 * np.sin(3 * t), 0.03 * np.cos(3 * t))  # noqa: E731
+    t, dt = 0.4, 1e-6
+    xi, s1, eps2, r = fac_funnel(t, *traj(t), p)
+    ru = 0.045 * np.exp(-3 * t) + 0.005
+    rl = ru if lower is None else lower
+    np.testing.assert_allclose(xi, (traj(t)[0] - (ru - rl) / 2) / ((ru + rl) / 2))
+    np.testing.assert_allclose(s1, np.log((0.8 + xi) / (1.2 - xi)))
+    ds1 = (fac_funnel(t + dt, *traj(t + dt), p)[1] - fac_funnel(t - dt, *traj(t - dt), p)[1])
+    np.testing.assert_allclose(eps2, ds1 / (2 * dt), rtol=1e-6)
+    x1, x2 = traj(t)
+    dx2 = 1e-7
+    r_num = (fac_funnel(t, x1, x2 + dx2, p)[2] - fac_funnel(t, x1, x2 - dx2, p)[2]) / (2 * dx2)
+    np.testing.assert_allclose(r, r_num, rtol=1e-6)
+
+
+def test_fac_ppf_law_is_eq_45():
+    """u r theta = -gamma2 s2 - s1 - w.phi + alpha2' with alpha2' = -gamma1 eps_s2."""
+    from ppfctl.controllers import fac_funnel
+    from ppfctl.params import PPF
+
+    p, fp = _ppf_pack(PPF(0.05, 0.005, 3.0), gains=(4.0, 7.0))
+    meas = np.array([0.012, 0.1, 0.004, 0.05, 0.001, 0.02])
+    w = np.random.default_rng(0).normal(size=25)
+    phi = np.empty(25)
+    force, s1, s2, wphi, xi = fac_law(0.3, meas, w, p, phi)
+    _, _, eps2, r = fac_funnel(0.3, 0.012 - 0.004 - 0.001, 0.1 - 0.05 - 0.02, p)
+    np.testing.assert_allclose(s2, eps2 + 4.0 * s1)
+    np.testing.assert_allclose(wphi, w @ phi)
+    np.testing.assert_allclose(force * r / 240.0, -7.0 * s2 - s1 - wphi - 4.0 * eps2)
+
+
+def test_fac_ppf_block_and_breach():
+    """The closed loop with the FAC with PPF carries xi1; leaving the funnel is a
+    reported breach of xi1, not NaN."""
+    import ppfctl
+
+    sys = closed_loop("fac-ppf", "random")
+    assert "xi1" in sys.output_labels and "s2" in sys.output_labels
+    r = ppfctl.simulate("random", "fac-ppf", duration=0.5)
+    assert not r.completed and r.funnel_breach["signal"] == "xi1"
+    assert np.all(np.isfinite(r.outputs))
+    assert np.max(np.abs(r["xi1"])) < 1.0
