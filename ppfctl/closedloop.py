@@ -24,7 +24,7 @@ from .plant import PLANT_OUTPUTS, PLANT_STATES, plant_block, plant_params
 from .reference import (REFERENCE_OUTPUTS, REFERENCE_STATES, reference_block,
                         reference_params)
 from .roads import (ROAD_OUTPUTS, disturbance_block, disturbance_params,
-                    road_blocks, road_params)
+                    road_acceleration_block, road_blocks, road_params)
 
 __all__ = ["CONTROLLERS", "closed_loop", "loop_params", "output_labels", "state_labels"]
 
@@ -137,8 +137,14 @@ def closed_loop(controller: str = "proposed", scenario: Scenario | str | None = 
         ["plant.zr", "road.zr"],
         ["plant.zr_dot", "road.zr_dot"],
         ["plant.w", "disturbance.w"],
-        ["reference.a_base", "plant.zu_ddot"],
     ]
+    # eq. (6), (8): the unsprung mass drives the reference; base="road" is a reading
+    if scenario.reference.base == "road":
+        roads.append(road_acceleration_block(scenario.road, scenario.duration))
+        connections += [["road_acc.zr_dot", "road.zr_dot"],
+                        ["reference.a_base", "road_acc.zr_ddot"]]
+    else:
+        connections.append(["reference.a_base", "plant.zu_ddot"])
     if controller != "passive":
         src = {s: "plant" for s in PLANT_STATES} | {s: "reference" for s in REFERENCE_OUTPUTS}
         connections += [[f"controller.{s}", f"{src[s]}.{s}"] for s in CONTROLLER_INPUTS]

@@ -37,8 +37,9 @@ from ._jit import jit
 from .controllers import (F_CLIP, F_PPF_ON, F_RHO, fac_funnel, fac_law, fac_update_into,
                           proposed_law, proposed_xi)
 from .plant import plant_accelerations, plant_output_into
-from .reference import reference_acceleration
-from .roads import bump_road, disturbance, random_road_rate, sine_road, table_road
+from .reference import R_BASE, reference_acceleration
+from .roads import (bump_road, disturbance, random_road_rate, road_acceleration, sine_road,
+                    table_road)
 
 __all__ = ["ROAD_KINDS", "CONTROLLER_KINDS", "METHODS", "rhs", "outputs", "outputs_into",
            "funnel_ratio", "integrate"]
@@ -116,8 +117,10 @@ def rhs_into(dX, t, X, omega, kinds, pp, pr, pc, pw, pd):
     dX[2] = X[3]
     dX[3] = a_u
     dX[4] = X[5]
-    # the reference is driven by the unsprung acceleration (eq. 6, 8)
-    dX[5] = reference_acceleration(X[4], X[5], a_u, pr)
+    # the reference is driven by the unsprung acceleration (eq. 6, 8), or by the
+    # road's in the reading reference.base = "road"
+    a_base = a_u if pr[R_BASE] == 0.0 else road_acceleration(t, zr_dot, kinds[0], pw)
+    dX[5] = reference_acceleration(X[4], X[5], a_base, pr)
     if kinds[1] == 2:
         _fac_rates(dX, t, X, kinds, pc)
     if kinds[0] == 0:

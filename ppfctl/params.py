@@ -161,6 +161,10 @@ class BioinspiredParams:
     n_x : float
         Number of joints (not given by the paper; 3 is the natural reading of
         Fig. 3, NOTES 4). It only scales the friction term.
+    base : {"unsprung", "road"}
+        What drives the reference, :math:`\\ddot z_u` (eq. 6, 8: the unsprung
+        mass, the default) or the road acceleration :math:`\\ddot z_r` (a
+        reading of Sec. 4, for the study of the published numbers).
     """
 
     M: float = 240.0
@@ -172,10 +176,12 @@ class BioinspiredParams:
     mu1: float = 1.0
     mu2: float = 0.155
     n_x: float = 3.0
+    base: str = "unsprung"
 
     def __post_init__(self) -> None:
         o = "reference"
         _finite(o, self)
+        _choice(o, self, "base", ("unsprung", "road"))
         _positive(o, self, "M", "L1", "L2")
         _nonnegative(o, self, "k_v", "k_h", "mu1", "mu2", "n_x")
         if not self.L1 < self.L2:
@@ -618,6 +624,9 @@ class Scenario:
         if not abs(ref.L1 * math.sin(ref.theta1) + 0.5 * self.y0[0]) < ref.L1:
             lo, hi = ref.y1_domain
             _fail(o, "y0", self.y0, f"y1 inside the reference domain ({lo:.4g}, {hi:.4g})")
+        if ref.base == "road" and isinstance(self.road, FileRoad):
+            _fail(o, "reference.base", ref.base,
+                  "'unsprung' with a file road (a table has no second derivative to trust)")
 
     @property
     def theta_nominal(self) -> float:

@@ -3,7 +3,8 @@
 :math:`M\\ddot y_r + h_1(y_r) + k_v y_r + \\mu_1\\dot y_r + \\mu_2 n_x h_2(y_r)\\dot y_r
 = -M\\ddot z_u` with states :math:`y = [y_1, y_2] = [y_r, \\dot y_r]`, driven by
 the base acceleration ``a_base`` (the unsprung-mass acceleration
-:math:`\\ddot z_u` in the paper).
+:math:`\\ddot z_u` in the paper; ``base="road"`` wires the road acceleration
+instead, a reading).
 
 Eq. (7) is real only while :math:`|v(y_1)| < L_1`; outside that interval the
 functions return NaN and the engines report the reference leaving its domain.
@@ -34,12 +35,12 @@ REFERENCE_OUTPUTS = ("y1", "y2")
 _FIELDS = ("M", "k_v", "k_h", "L1", "L2", "theta1", "mu1", "mu2", "n_x")
 # packed: the fields, then the geometry derived from them (so that a changed
 # theta1 in a params dict cannot leave a stale theta2 behind)
-R_M, R_KV, R_KH, R_L1, R_L2, R_TH1, R_MU1, R_MU2, R_NX, R_V0, R_C0 = range(11)
+R_M, R_KV, R_KH, R_L1, R_L2, R_TH1, R_MU1, R_MU2, R_NX, R_V0, R_C0, R_BASE = range(12)
 
 
 def reference_params(p: BioinspiredParams, prefix: str = "reference") -> dict:
     """Block parameters of `p` (:math:`\\theta_2` is derived when packing)."""
-    return {f"{prefix}.{f}": getattr(p, f) for f in _FIELDS}
+    return {f"{prefix}.{f}": getattr(p, f) for f in _FIELDS + ("base",)}
 
 
 def pack_reference(params: Mapping, prefix: str = "reference") -> np.ndarray:
@@ -47,13 +48,15 @@ def pack_reference(params: Mapping, prefix: str = "reference") -> np.ndarray:
 
     Appends :math:`v_0 = L_1\\sin\\theta_1` and
     :math:`L_1\\cos\\theta_1 + L_2\\cos\\theta_2` with
-    :math:`\\theta_2 = \\arcsin(L_1\\sin\\theta_1/L_2)` (NOTES 4).
+    :math:`\\theta_2 = \\arcsin(L_1\\sin\\theta_1/L_2)` (NOTES 4), and 1 when the
+    road drives the reference (``base="road"``), else 0.
     """
     v = [float(params[f"{prefix}.{f}"]) for f in _FIELDS]
     L1, L2, th1 = v[R_L1], v[R_L2], v[R_TH1]
     v0 = L1 * math.sin(th1)
     th2 = math.asin(v0 / L2)
-    v += [v0, L1 * math.cos(th1) + L2 * math.cos(th2)]
+    v += [v0, L1 * math.cos(th1) + L2 * math.cos(th2),
+          1.0 if params.get(f"{prefix}.base", "unsprung") == "road" else 0.0]
     return np.array(v, dtype=float)
 
 

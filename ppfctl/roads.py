@@ -23,7 +23,8 @@ from ._nlsys import make_block
 from .params import (KMH, BumpRoad, Disturbance, FileRoad, RandomRoad, SineRoad)
 
 __all__ = [
-    "ROAD_OUTPUTS", "ISO8608_CLASSES", "iso8608_roughness", "iso8608_road",
+    "ROAD_OUTPUTS", "road_acceleration", "road_acceleration_output",
+    "road_acceleration_block", "ISO8608_CLASSES", "iso8608_roughness", "iso8608_road",
     "road_noise", "read_road_csv", "road_blocks", "road_params", "disturbance_block",
     "disturbance_params", "random_road_update", "random_road_output",
     "held_noise_output", "bump_road_output", "sine_road_output",
@@ -191,6 +192,33 @@ def sine_road(t, p):
 
 
 @jit
+def road_acceleration(t, zr_dot, kind, p):
+    """Road acceleration :math:`\\ddot z_r` for the reading ``reference.base="road"``.
+
+    ``kind`` as :data:`ppfctl.integrators.ROAD_KINDS` (0 random, 1 bump, 2 sine);
+    `p` the road's packed parameters. On the random road it is
+    :math:`-a\\dot z_r`, the derivative of eq. (56) between the hold instants
+    (the jumps of the held noise are impulses, which no reading of eq. (8) can
+    feed to a mass; they are left out).
+    """
+    if kind == 0:
+        return -p[0] * zr_dot
+    if kind == 1:
+        w = 2.0 * math.pi * p[1] / p[2]
+        return p[0] * w * w * math.cos(w * t) if 0.0 <= t <= p[2] / p[1] else 0.0
+    w = 2.0 * math.pi * p[1]
+    return -p[0] * w * w * math.sin(w * t)
+
+
+@jit
+def road_acceleration_output(t, x, u, p):
+    """``[zr_ddot]`` from ``u = [zr_dot]``; ``p = [kind, road parameters...]``."""
+    y = np.empty(1)
+    y[0] = road_acceleration(t, u[0], int(p[0]), p[1:])
+    return y
+
+
+@jit
 def table_road(t, p):
     """Measured profile ``(zr, zr_dot)``: ``p = [n, t_0.., zr_0.., zr_dot_0..]``, linear interpolation."""
     n = int(p[0])
@@ -277,6 +305,18 @@ def _static(func, key, name, inputs, outputs, params):
         return func(float(t), np.zeros(0), np.asarray(u, dtype=float),
                     np.asarray(prm[key], dtype=float))
     return control.NonlinearIOSystem(None, outfcn, inputs=inputs, outputs=outputs, name=name, params=params)
+
+
+def road_acceleration_block(road, duration: float) -> control.NonlinearIOSystem:
+    """Static block ``road_acc``: input ``zr_dot``, output ``zr_ddot`` (:func:`road_acceleration`).
+
+    For a random, bump or sine road (:class:`~ppfctl.params.Scenario` rejects
+    the reading with a file road).
+    """
+    kind = {"random": 0.0, "bump": 1.0, "sine": 2.0}[road.kind]
+    p = np.concatenate(([kind], road_params(road, duration)["road.p"]))
+    return _static(road_acceleration_output, "road_acc.p", "road_acc", ("zr_dot",),
+                   ("zr_ddot",), {"road_acc.p": p})
 
 
 def road_blocks(road, duration: float) -> list:

@@ -417,9 +417,15 @@ def _simulate_control(scn, controller, X0, labels, slabels, rtol, atol, output_d
     ivp = "Radau" if controller in _PPF_CONTROLLERS else "RK45"
     t0 = time.perf_counter()
     with np.errstate(invalid="ignore", divide="ignore"):
-        resp = control.input_output_response(
-            sys, T, 0.0, X0, solve_ivp_method=ivp, solve_ivp_kwargs=kw, return_x=True,
-            ignore_errors=True)
+        try:
+            resp = control.input_output_response(
+                sys, T, 0.0, X0, solve_ivp_method=ivp, solve_ivp_kwargs=kw,
+                return_x=True, ignore_errors=True)
+        except RuntimeError as exc:  # NaN in python-control's static-loop iteration
+            raise RuntimeError(
+                f"engine='control' stopped: {exc} (a block returned NaN, e.g. the "
+                "reference left the domain of eq. (7)); engine='default' reports "
+                "where and when") from exc
     wall = time.perf_counter() - t0
     Y = np.atleast_2d(resp.outputs)
     XS = np.atleast_2d(resp.states)

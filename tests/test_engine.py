@@ -186,3 +186,34 @@ def test_engines_agree_on_every_block_combination(road, controller):
         scale = np.max(np.abs(b.outputs[k, :m])) + 1e-12
         np.testing.assert_allclose(a.outputs[k, :m], b.outputs[k, :m], rtol=0,
                                    atol=2e-3 * scale, err_msg=label)
+
+
+@pytest.mark.parametrize("road", ["random", "bump", "sine"])
+@pytest.mark.parametrize("controller", ["passive", "proposed"])
+def test_engines_agree_with_the_road_driving_the_reference(road, controller):
+    """The reading reference.base = "road" (z_r'' drives eq. 8) in both engines."""
+    ov = {"reference.base": "road"}
+    if controller == "proposed" and road != "random":
+        ov |= _VALID_IC
+    kw = dict(duration=0.3, rtol=1e-8, atol=1e-11, overrides=ov)
+    a = ppfctl.simulate(road, controller, **kw)
+    b = ppfctl.simulate(road, controller, engine="control", **kw)
+    assert a.completed == b.completed, (a.message, b.message)
+    m = min(a.time.size, b.time.size)
+    assert m > 10
+    for label in ("y1", "y2", "u", "zs_ddot"):
+        scale = np.max(np.abs(b[label][:m])) + 1e-12
+        np.testing.assert_allclose(a[label][:m], b[label][:m], rtol=0, atol=2e-3 * scale,
+                                   err_msg=label)
+    # the road, not the unsprung mass, drives the reference
+    c = ppfctl.simulate(road, controller, duration=0.3, overrides=ov.copy() | {
+        "reference.base": "unsprung"})
+    m = min(a.time.size, c.time.size)
+    assert np.max(np.abs(a["y2"][:m] - c["y2"][:m])) > 1e-3 * np.max(np.abs(c["y2"][:m]))
+
+
+def test_road_driven_reference_rejects_a_file_road():
+    import dataclasses
+    scn = _file_scenario()
+    with pytest.raises(ValueError, match="reference.base"):
+        dataclasses.replace(scn, reference=dataclasses.replace(scn.reference, base="road"))
