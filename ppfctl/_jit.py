@@ -8,6 +8,8 @@ very same code.
 """
 from __future__ import annotations
 
+import glob
+import hashlib
 import os
 
 try:  # numba is a hard requirement of setup.cfg; the fallback keeps the code importable
@@ -19,6 +21,40 @@ except ImportError:  # pragma: no cover - exercised by the pure-Python CI leg
 
 #: True when model functions are compiled.
 JIT_ENABLED = _numba is not None
+
+
+def _drop_stale_cache() -> None:
+    """Delete numba's cached machine code when any source of the package changed.
+
+    numba keys a cache entry on the timestamp of the function's own file only;
+    a constant or kernel imported from another module is frozen into the
+    compiled code, so editing ``controllers.py`` would leave a stale
+    ``integrators`` entry behind. A hash over all sources decides instead.
+    """
+    here = os.path.dirname(os.path.abspath(__file__))
+    digest = hashlib.sha256()
+    for path in sorted(glob.glob(os.path.join(here, "*.py"))):
+        with open(path, "rb") as fh:
+            digest.update(fh.read())
+    stamp = os.path.join(here, "__pycache__", "numba-sources.sha256")
+    try:
+        with open(stamp) as fh:
+            if fh.read() == digest.hexdigest():
+                return
+    except OSError:
+        pass
+    try:  # a read-only install keeps its cache: it cannot have been edited either
+        for path in glob.glob(os.path.join(here, "__pycache__", "*.nb[ic]")):
+            os.remove(path)
+        os.makedirs(os.path.dirname(stamp), exist_ok=True)
+        with open(stamp, "w") as fh:
+            fh.write(digest.hexdigest())
+    except OSError:
+        pass
+
+
+if JIT_ENABLED:
+    _drop_stale_cache()
 
 
 def jit(func):

@@ -242,10 +242,12 @@ FAC_OUTPUTS = ("u", "e1", "e2", "fls")
 #: Outputs of the FAC with PPF: s1, s2 of eq. (45) and the normalised error.
 FAC_PPF_OUTPUTS = ("u", "s1", "s2", "fls", "xi1")
 # packed: lambda1, lambda2, theta, n_sets, range_z1, range_z2, width, gamma, sigma,
-# then the PPF of eq. (42) (flag, clip, clip margin, and the 8 funnel numbers of
+# the FLS inputs (0: x_s1, x_s2; 1: z1, z2), then the PPF of eq. (42) (flag, clip, clip margin, and the 8 funnel numbers of
 # the proposed controller's layout: rhoU0, rhoUinf, lU, rhoL0, rhoLinf, lL, dL, dU)
 F_L1, F_L2, F_THETA, F_N, F_R1, F_R2, F_W, F_GAMMA, F_SIGMA = range(9)
-F_PPF_ON, F_CLIP, F_MARGIN, F_RHO = 9, 10, 11, 12
+F_INPUTS, F_PPF_ON, F_CLIP, F_MARGIN, F_RHO = 9, 10, 11, 12, 13
+#: FLS input choices of :class:`~ppfctl.params.FACParams` (packed codes).
+FLS_INPUTS = {"tracking": 0.0, "suspension": 1.0}
 _F_LEN = F_RHO + _PPF_LEN
 
 
@@ -271,7 +273,7 @@ def fac_params(p, theta: float, prefix: str = "fac", ppf=None,
            f"{prefix}.theta": theta, f"{prefix}.n_sets": p.n_sets,
            f"{prefix}.range_z1": p.range_z1, f"{prefix}.range_z2": p.range_z2,
            f"{prefix}.width": p.width, f"{prefix}.gamma": p.gamma,
-           f"{prefix}.sigma": p.sigma}
+           f"{prefix}.sigma": p.sigma, f"{prefix}.fls_inputs": p.fls_inputs}
     if ppf is not None:
         out |= {f"{prefix}.ppf": ppf.upper() + ppf.lower() + (ppf.delta_L, ppf.delta_U),
                 f"{prefix}.on_breach": on_breach, f"{prefix}.clip_margin": clip_margin}
@@ -283,7 +285,8 @@ def pack_fac(params: Mapping, prefix: str = "fac") -> np.ndarray:
     keys = ("lambda1", "lambda2", "theta", "n_sets", "range_z1", "range_z2", "width",
             "gamma", "sigma")
     p = np.zeros(_F_LEN)
-    p[:F_PPF_ON] = [params[f"{prefix}.{k}"] for k in keys]
+    p[:F_INPUTS] = [params[f"{prefix}.{k}"] for k in keys]
+    p[F_INPUTS] = FLS_INPUTS[params[f"{prefix}.fls_inputs"]]
     if f"{prefix}.ppf" in params:
         p[F_PPF_ON] = 1.0
         p[F_CLIP] = 1.0 if params[f"{prefix}.on_breach"] == "clip" else 0.0
@@ -366,12 +369,18 @@ def fac_law(t, u, w, p, phi):
     :math:`s_2 = \\varepsilon_{s2} - \\alpha_2`, :math:`\\alpha_2 = -\\gamma_1 s_1`,
     :math:`u = (-\\gamma_2 s_2 - s_1 - \\hat w^T\\phi + \\dot\\alpha_2)/(r\\theta)` with
     :math:`\\dot\\alpha_2 = -\\gamma_1\\varepsilon_{s2}`; :math:`\\gamma_{1,2}` are
-    ``lambda1, lambda2`` and ``(e1, e2)`` carry :math:`(s_1, s_2)`. The FLS has the
-    same inputs :math:`(x_{s1}, x_{s2})` in both.
+    ``lambda1, lambda2`` and ``(e1, e2)`` carry :math:`(s_1, s_2)`. The FLS
+    inputs are :math:`(x_{s1}, x_{s2})` or the suspension's :math:`(z_1, z_2)`
+    (``fls_inputs``), in both.
     """
-    xs1 = (u[0] - u[2]) - u[4]
-    xs2 = (u[1] - u[3]) - u[5]
-    fac_basis(xs1, xs2, p, phi)
+    z1 = u[0] - u[2]
+    z2 = u[1] - u[3]
+    xs1 = z1 - u[4]
+    xs2 = z2 - u[5]
+    if p[F_INPUTS] == 0.0:
+        fac_basis(xs1, xs2, p, phi)
+    else:
+        fac_basis(z1, z2, p, phi)
     wphi = 0.0
     for k in range(phi.size):
         wphi += w[k] * phi[k]

@@ -376,6 +376,10 @@ class FACParams:
         Adaptation gain.
     sigma : float
         sigma-modification (0: none).
+    fls_inputs : {"tracking", "suspension"}
+        The FLS's inputs: the tracking states :math:`(x_{s1}, x_{s2})`, or the
+        suspension's :math:`(z_1, z_2)`, on which the unknown suspension force
+        :math:`\\chi` of eq. (41) depends.
     """
 
     lambda1: float = 10.0
@@ -386,9 +390,11 @@ class FACParams:
     width: float = 1.0
     gamma: float = 1.0
     sigma: float = 0.0
+    fls_inputs: str = "tracking"
 
     def __post_init__(self) -> None:
         o = "fac"
+        _choice(o, self, "fls_inputs", ("tracking", "suspension"))
         _finite(o, self)
         _positive(o, self, "lambda1", "lambda2", "range_z1", "range_z2", "width")
         _nonnegative(o, self, "gamma", "sigma")
