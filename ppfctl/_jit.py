@@ -24,7 +24,7 @@ JIT_ENABLED = _numba is not None
 
 
 def _drop_stale_cache() -> None:
-    """Delete numba's cached machine code when any source of the package changed.
+    """Delete numba's cached machine code when a compiled module's source changed.
 
     numba keys a cache entry on the timestamp of the function's own file only;
     a constant or kernel imported from another module is frozen into the
@@ -35,7 +35,9 @@ def _drop_stale_cache() -> None:
     digest = hashlib.sha256()
     for path in sorted(glob.glob(os.path.join(here, "*.py"))):
         with open(path, "rb") as fh:
-            digest.update(fh.read())
+            text = fh.read()
+        if b"@jit" in text:  # only compiled modules (and what they import) matter
+            digest.update(text)
     stamp = os.path.join(here, "__pycache__", "numba-sources.sha256")
     try:
         with open(stamp) as fh:

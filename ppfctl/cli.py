@@ -14,10 +14,11 @@ import os
 import sys
 from typing import Sequence
 
+from .experiments import TARGETS as REPRODUCE_TARGETS
+
 __all__ = ["main", "build_parser"]
 
 ROADS = ("random", "bump", "sine", "file")
-REPRODUCE_TARGETS = ("table3", "table5", "readings")
 
 
 class UsageError(ValueError):
@@ -169,7 +170,9 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--seeds", type=int, default=10, metavar="N",
                    help="seeds for the seed-to-seed spread (default 10; 1 to skip)")
     r.add_argument("--duration", type=_positive_float("--duration"), metavar="S",
-                   help="horizon (default: the paper's 50 s)")
+                   help="horizon of every run (default: the paper's)")
+    r.add_argument("--docs", metavar="DIR",
+                   help="also write DIR/reproducibility.md and its figures (the docs page)")
     return p
 
 
@@ -349,39 +352,27 @@ def _cmd_verify(args) -> int:
 def _cmd_reproduce(args) -> int:
     from tqdm import tqdm
 
-    from .experiments import READINGS, format_readings, passive_table, readings_table, \
-        write_report
+    from .experiments import plan, reproduce
 
     targets = list(args.targets)
     unknown = [t for t in targets if t not in REPRODUCE_TARGETS + ("all",)]
     if unknown:
         raise UsageError(f"target {unknown[0]!r} is invalid: must be one of "
                          + ", ".join(REPRODUCE_TARGETS + ("all",)))
-    if "all" in targets:
+    if "all" in targets or not targets:
         targets = list(REPRODUCE_TARGETS)
     if args.seeds < 1:
         raise UsageError(f"--seeds = {args.seeds} is invalid: must be >= 1")
     out = _out_dir(args.out)
-    total = sum(4 * len(READINGS) if t == "readings" else 4 * args.seeds for t in targets)
-    bar = tqdm(total=total, desc="reproduce", unit="run", file=sys.stderr,
-               disable=args.json and not sys.stderr.isatty())
-    tables, extra = {}, []
-    for t in targets:
-        if t == "readings":
-            tables[t] = readings_table(duration=args.duration, progress=lambda: bar.update(1))
-            extra.append(format_readings(tables[t]))
-        else:
-            tables[t] = passive_table(t, seeds=range(args.seeds), duration=args.duration,
-                                      progress=lambda: bar.update(1))
+    docs = _out_dir(args.docs) if args.docs else None
+    bar = tqdm(total=plan(targets, args.seeds), desc="reproduce", unit="step",
+               file=sys.stderr, disable=args.json and not sys.stderr.isatty())
+    results = reproduce(targets, out, seeds=args.seeds, duration=args.duration,
+                        progress=lambda: bar.update(1), docs_dir=docs)
     bar.close()
-    readings = ("Readings: Table 1 in the row-pair reading; eq. (56) with V in m/s and "
-                "unit-variance noise held 0.01 s, the same sequence (seed 0) at every "
-                "speed; Table 5's disturbance as a sprung-mass acceleration. "
-                "Tables 3/5: only the passive columns so far; the proposed controller's "
-                "column is studied under the readings grid.")
-    path = write_report(out, tables, readings, extra=extra)
+    path = os.path.join(out, "report.md")
     if args.json:
-        print(json.dumps(tables))
+        print(json.dumps(results, default=float))
     else:
         with open(path) as fh:
             print(fh.read())

@@ -12,13 +12,13 @@ from dataclasses import dataclass, field
 import control
 import numpy as np
 
-from .closedloop import closed_loop, loop_params
+from .closedloop import closed_loop, loop_params, state_labels
 from .controllers import pack_proposed, proposed_law
 from .params import Scenario
 from .symbolic import lemma1_bound
 
-__all__ = ["Condition", "VerificationReport", "initial_conditions", "local_stability",
-           "verify"]
+__all__ = ["Condition", "VerificationReport", "initial_conditions", "least_stable_mode",
+           "local_stability", "verify"]
 
 
 @dataclass
@@ -113,13 +113,14 @@ def initial_conditions(scenario: Scenario) -> list[dict]:
     return rows
 
 
-def local_stability(controller: str, scenario: Scenario, t: float | None = None) -> Condition:
-    """Eigenvalues of the closed loop linearised at rest with :func:`control.linearize`.
+def least_stable_mode(controller: str, scenario: Scenario,
+                      t: float | None = None) -> tuple[complex, float]:
+    """The eigenvalue of largest real part of the loop linearised at rest, and its time.
 
-    At ``t`` (default: 20 time constants of the slowest funnel, where every
-    :math:`\\rho_i` is at its limit) the funnel transforms are smooth at zero
-    error. ``worst`` is the largest real part; the detail names that mode's
-    frequency.
+    :func:`control.linearize` of :func:`~ppfctl.closedloop.closed_loop` at the
+    zero state and ``t`` (default: 20 time constants of the slowest funnel,
+    where every :math:`\\rho_i` is at its limit and the funnel transforms are
+    smooth at zero error).
     """
     if t is None:
         rates = [f.l for f in scenario.controller.ppfs()] + \
@@ -131,13 +132,22 @@ def local_stability(controller: str, scenario: Scenario, t: float | None = None)
     # a 1e-6 m perturbation of z1 already pushes xi2 out of its funnel
     lin = control.linearize(sys, np.zeros(sys.nstates), [], t=t, eps=1e-10)
     ev = np.linalg.eigvals(lin.A)
-    i = int(np.argmax(ev.real))
-    worst = float(ev[i].real)
-    freq = abs(ev[i].imag) / (2 * math.pi)
+    return complex(ev[int(np.argmax(ev.real))]), float(t)
+
+
+def local_stability(controller: str, scenario: Scenario, t: float | None = None) -> Condition:
+    """Theorem 1's stability, locally: :func:`least_stable_mode` in the left half-plane.
+
+    ``worst`` is the largest real part; the detail names that mode's frequency.
+    """
+    ev, t = least_stable_mode(controller, scenario, t)
+    worst = ev.real
+    freq = abs(ev.imag) / (2 * math.pi)
+    n = len(state_labels(controller, scenario))
     return Condition(
-        "local_stability", worst < 0, worst, 0.0, -worst, float(t),
+        "local_stability", worst < 0, worst, 0.0, -worst, t,
         f"largest real part {worst:.4g} 1/s (mode at {freq:.3g} Hz) of "
-        f"{len(ev)} eigenvalues at t = {t:.3g} s",
+        f"{n} eigenvalues at t = {t:.3g} s",
     )
 
 

@@ -265,20 +265,22 @@ def test_simulate_disturbance(capsys):
 
 
 def test_reproduce_table3_json(capsys, tmp_path):
-    """reproduce table3 --json: 4 side-by-side rows and report.md."""
+    """reproduce table3 --json: 12 side-by-side rows (passive, FAC, proposed at
+    four speeds) and report.md."""
     out = tmp_path / "out"
     rc, stdout, stderr = _run(capsys, ["reproduce", "table3", "--seeds", "1",
                                        "--duration", "2", "--out", str(out), "--json"])
     assert rc == 0, stderr
     tables = json.loads(stdout)
-    assert list(tables) == ["table3"]
+    assert list(tables) == ["table3", "conclusion"]
     rows = tables["table3"]
-    assert len(rows) == 4
+    assert [r["controller"] for r in rows] == ["passive"] * 4 + ["fac"] * 4 + ["proposed"] * 4
     for row in rows:
         for key in ROW_KEYS:
             assert key in row, key
-        assert row["controller"] == "passive"
         assert row["ours"] > 0
+        assert row["status"] in ("match", "explained", "unexplained")
+        assert row["status"] == "match" or row["reason"] or row["status"] == "unexplained"
     assert len({row["speed_kmh"] for row in rows}) == 4
     report = out / "report.md"
     assert report.is_file()
@@ -312,5 +314,5 @@ def test_installed_package_reproduces(tmp_path):
                           capture_output=True, text=True, cwd=tmp_path, timeout=300)
     assert proc.returncode == 0, proc.stderr
     rows = json.loads(proc.stdout)["table3"]
-    assert [r["paper"] for r in rows] == [0.116, 0.164, 0.2009, 0.2593]
+    assert [r["paper"] for r in rows[:4]] == [0.116, 0.164, 0.2009, 0.2593]
     assert (out / "report.md").is_file()

@@ -1,4 +1,5 @@
 """The passive columns of Tables 3 and 5 are reproduced (NOTES 1-3)."""
+import numpy as np
 import pytest
 
 from ppfctl.experiments import compare, paper_values, passive_table
@@ -46,3 +47,60 @@ def test_readings_grid_smoke():
         assert r["max_real_eig"] == r["max_real_eig"]
     base = [r for r in rows if r["reading"] == "baseline"]
     assert all(r["max_real_eig"] > 0 for r in base)  # the unstable wheel-hop mode
+
+
+def test_every_reproduce_target_smoke(tmp_path):
+    """``reproduce all`` on a short horizon: every table, figure and study is
+    produced with the right shape, statuses and files; the progress plan is exact."""
+    import json
+
+    from ppfctl.experiments import (FAC_GRID, FIG6_MASSES, GAIN_SCALES, READINGS, TARGETS,
+                                    plan, reproduce)
+
+    steps = []
+    docs = tmp_path / "docs"
+    res = reproduce(["all"], tmp_path / "out", seeds=1, duration=0.3,
+                    progress=lambda: steps.append(1), docs_dir=docs)
+    assert len(steps) == plan(TARGETS, 1)
+    for t in ("table3", "table5"):
+        rows = res[t]
+        assert [r["controller"] for r in rows] == ["passive"] * 4 + ["fac"] * 4 + ["proposed"] * 4
+        for r in rows:
+            assert r["status"] in ("match", "explained", "unexplained")
+            assert r["status"] == "match" or r["reason"], r
+    for t in ("table4", "table6"):
+        rows = res[t]
+        assert [r["controller"] for r in rows] == ["fac", "proposed", "fac/proposed"] * 4
+        assert all(r["status"] == "explained" and r["ours"] > 0 for r in rows), rows
+        ratio = [r for r in rows if r["controller"] == "fac/proposed"][0]
+        assert ratio["paper"] == pytest.approx(204.5893 / 44.5253)
+    assert len(res["fig6"]) == len(FIG6_MASSES)
+    assert [r["case"] for r in res["fig7"]][:2] == ["passive", "FAC"]
+    assert len(res["readings"]) == 4 * len(READINGS)
+    assert len(res["gain_sweep"]) == 3 * len(GAIN_SCALES)
+    n = int(np.prod([len(v) for v in FAC_GRID.values()]))
+    assert len(res["fac_tuning"]) == n
+    feasible = [r["feasible"] for r in res["fac_tuning"]]
+    assert feasible == sorted(feasible, reverse=True)   # feasible candidates first
+    assert res["conclusion"]
+    out = tmp_path / "out"
+    for f in ("fig4", "fig5", "fig6", "fig7", "fig8"):
+        png = out / f"{f}.png"
+        assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+        assert (docs / "reproduction" / f"{f}.png").is_file()
+    report = (out / "report.md").read_text()
+    for heading in ("## Conclusion", "### table3", "### table4", "### table5", "### table6",
+                    "![fig4](fig4.png)", "## Readings", "## FAC"):
+        assert heading in report, heading
+    assert "![fig4](reproduction/fig4.png)" in (docs / "reproducibility.md").read_text()
+    assert set(json.loads((out / "results.json").read_text())) >= set(TARGETS) - {"fac"}
+
+
+def test_reproduce_rejects_bad_targets(tmp_path):
+    from ppfctl.experiments import reproduce
+
+    with pytest.raises(ValueError, match="target 'fig9' is invalid"):
+        reproduce(["fig9"], tmp_path / "x")
+    with pytest.raises(ValueError, match="seeds = 0 is invalid"):
+        reproduce(["table3"], tmp_path / "x", seeds=0)
+    assert not (tmp_path / "x").exists()
