@@ -4,12 +4,19 @@ from __future__ import annotations
 import os
 from typing import Sequence
 
+import control
 import matplotlib
+import numpy as np
+from scipy import signal
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-__all__ = ["plot_run", "plot_runs"]
+from .comfort import (WK_TABLE3, acceleration_psd, linear_quarter_car,  # noqa: E402
+                      linear_reference, transmissibility, wk_filter, wk_sos)
+
+__all__ = ["plot_run", "plot_runs", "plot_psd", "plot_transmissibility", "plot_bode",
+           "plot_weighting"]
 
 _PANELS = (("zs_ddot", "sprung acc. [m/s$^2$]"), ("z1", "deflection $z_1$ [m]"),
            ("tyre_load_ratio", "tyre-load ratio"), ("u", "force $u$ [N]"))
@@ -50,6 +57,36 @@ def plot_runs(results: Sequence, labels: Sequence[str], path: str | os.PathLike,
         axes[2].axhline(-1.0, color="k", ls="--", lw=0.6)
     axes[0].legend(loc="upper right", fontsize=8)
     axes[-1].set_xlabel("time [s]")
+    return _save(fig, path, title)
+
+
+def plot_run(result, path: str | os.PathLike) -> str:
+    """:func:`plot_runs` for one run, labelled by its controller."""
+    return plot_runs([result], [result.controller], path, title=result.title)
+
+
+# --------------------------------------------------------------------------
+# Ride comfort and frequency-domain figures (ppfctl.comfort)
+# --------------------------------------------------------------------------
+def _run_label(result, label: str) -> str:
+    """`label`, saying where a run stopped early (a funnel breach is shown, not hidden)."""
+    if result.completed:
+        return label
+    return f"{label} (stopped at {result.t_end:.2f} s)"
+
+
+def _spectral_runs(results: Sequence, labels: Sequence[str]) -> list:
+    if len(labels) != len(results):
+        raise ValueError(f"labels has {len(labels)} entries: must match the "
+                         f"{len(results)} results")
+    for i, res in enumerate(results):
+        if res.time.size < 2:
+            raise ValueError(f"results[{i}] ({labels[i]!r}) has {res.time.size} "
+                             "sample(s): too short for a spectrum")
+    return [(res, _run_label(res, lab)) for res, lab in zip(results, labels)]
+
+
+def _save(fig, path: str | os.PathLike, title: str) -> str:
     if title:
         fig.suptitle(title)
     fig.tight_layout()
@@ -59,6 +96,159 @@ def plot_runs(results: Sequence, labels: Sequence[str], path: str | os.PathLike,
     return path
 
 
-def plot_run(result, path: str | os.PathLike) -> str:
-    """:func:`plot_runs` for one run, labelled by its controller."""
-    return plot_runs([result], [result.controller], path, title=result.title)
+def plot_psd(results: Sequence, labels: Sequence[str], path: str | os.PathLike, *,
+             segment_s: float = 8.0, title: str = "") -> str:
+    """Power spectral density of the sprung acceleration, plain and :math:`W_k`-weighted.
+
+    Parameters
+    ----------
+    results : sequence of SimulationResult
+        Runs to overlay (e.g. passive, FAC, proposed); a run that stopped
+        early is labelled with its stopping time.
+    labels : sequence of str
+        Legend entries.
+    path : path-like
+        PNG file to write.
+    segment_s : float
+        Welch segment length (:func:`ppfctl.comfort.acceleration_psd`).
+    title : str
+        Figure title.
+
+    Returns
+    -------
+    str
+        The path written.
+    """
+    runs = _spectral_runs(results, labels)
+    fig, axes = plt.subplots(2, 1, figsize=(8, 7), sharex=True)
+    for res, lab in runs:
+        for ax, weighting in zip(axes, (False, True)):
+            f, p = acceleration_psd(res["zs_ddot"], res.time, segment_s=segment_s,
+                                    weighting=weighting)
+            ax.loglog(f[1:], p[1:], lw=0.8, label=lab)
+    axes[0].set_ylabel("PSD of $\\ddot z_s$ [(m/s$^2$)$^2$/Hz]")
+    axes[1].set_ylabel("PSD of $W_k$-weighted $\\ddot z_s$")
+    axes[1].set_xlabel("frequency [Hz]")
+    for ax in axes:
+        ax.grid(True, which="both", lw=0.3)
+    axes[0].legend(fontsize=8)
+    return _save(fig, path, title)
+
+
+def plot_transmissibility(results: Sequence, labels: Sequence[str],
+                          path: str | os.PathLike, *, linear: bool = True,
+                          segment_s: float = 8.0, title: str = "") -> str:
+    """H1 transmissibility :math:`|Z_s/Z_r|` of runs and its coherence.
+
+    Parameters
+    ----------
+    results, labels, path, segment_s, title
+        As :func:`plot_psd` (:func:`ppfctl.comfort.transmissibility`).
+    linear : bool
+        Overlay :math:`|Z_s/Z_r|` of the passive quarter car linearised at
+        rest (:func:`ppfctl.comfort.linear_quarter_car`) with the first run's
+        plant parameters.
+
+    Returns
+    -------
+    str
+        The path written.
+    """
+    runs = _spectral_runs(results, labels)
+    fig, axes = plt.subplots(2, 1, figsize=(8, 6), sharex=True,
+                             gridspec_kw={"height_ratios": (3, 1)})
+    for res, lab in runs:
+        est = transmissibility(res, segment_s=segment_s)
+        axes[0].loglog(est.f, est.magnitude, lw=0.8, label=lab)
+        axes[1].semilogx(est.f, est.coherence, lw=0.8)
+    if linear and runs:
+        first = runs[0][0]
+        car = linear_quarter_car(first.scenario)
+        f = np.logspace(-1, np.log10(0.5 / (first.time[1] - first.time[0])), 400)
+        g = car(2j * np.pi * f)
+        zs, zr = (car.output_labels.index(s) for s in ("x1", "zr"))
+        axes[0].loglog(f, np.abs(g[zs, 0] / g[zr, 0]), "k--", lw=0.8,
+                       label="passive, linearised at rest")
+    axes[0].set_ylabel("$|Z_s/Z_r|$")
+    axes[1].set_ylabel("coherence")
+    axes[1].set_ylim(0, 1.05)
+    axes[1].set_xlabel("frequency [Hz]")
+    for ax in axes:
+        ax.grid(True, which="both", lw=0.3)
+    axes[0].legend(fontsize=8)
+    return _save(fig, path, title)
+
+
+def plot_bode(path: str | os.PathLike, scenario=None, *, title: str = "") -> str:
+    """Bode plots of the linearised passive quarter car and reference model.
+
+    Left: road velocity to sprung acceleration of the passive car
+    (:func:`ppfctl.comfort.linear_quarter_car`); right: base acceleration to
+    the reference mass's absolute acceleration
+    (:func:`ppfctl.comfort.linear_reference`), what a perfect tracker would
+    give the sprung mass. Drawn by :func:`control.bode_plot`.
+
+    Parameters
+    ----------
+    path : path-like
+        PNG file to write.
+    scenario : Scenario or str, optional
+        Parameters (default: the random-road scenario).
+    title : str
+        Figure title.
+
+    Returns
+    -------
+    str
+        The path written.
+    """
+    car = linear_quarter_car(scenario)
+    ref = linear_reference(scenario)
+    omega = 2 * np.pi * np.logspace(-2, 2, 500)
+    fig, axes = plt.subplots(2, 2, figsize=(11, 6), sharex=True)
+    control.bode_plot(car[car.output_labels.index("zs_ddot"), 0], omega, ax=axes[:, :1],
+                      Hz=True, initial_phase=90, title="", label="passive quarter car")
+    control.bode_plot(ref[ref.output_labels.index("a_abs"), 0], omega, ax=axes[:, 1:],
+                      Hz=True, title="", label="reference model")
+    axes[0, 0].set_title("road velocity $\\dot z_r$ → sprung acc. $\\ddot z_s$ [1/s]",
+                         fontsize=10)
+    axes[0, 1].set_title("base acc. $\\ddot z_u$ → absolute acc. $\\ddot y_1 + \\ddot z_u$",
+                         fontsize=10)
+    return _save(fig, path, title)
+
+
+def plot_weighting(path: str | os.PathLike, fs: float = 1000.0, *,
+                   title: str = "") -> str:
+    """The :math:`W_k` weighting: analog, digital at `fs`, and ISO 2631-1 Table 3.
+
+    Parameters
+    ----------
+    path : path-like
+        PNG file to write.
+    fs : float
+        Sample rate of the digital realisation (:func:`ppfctl.comfort.wk_sos`).
+    title : str
+        Figure title.
+
+    Returns
+    -------
+    str
+        The path written.
+    """
+    f = np.logspace(-1, np.log10(min(400.0, 0.499 * fs)), 600)
+    analog = np.abs(wk_filter()(2j * np.pi * f))
+    _, h = signal.sosfreqz(wk_sos(fs), worN=f, fs=fs)
+    tab_f, tab_w = np.array(WK_TABLE3).T
+    fig, axes = plt.subplots(2, 1, figsize=(8, 6), sharex=True,
+                             gridspec_kw={"height_ratios": (3, 1)})
+    axes[0].loglog(f, analog, lw=1.0, label="analog (ISO 2631-1 Annex A)")
+    axes[0].loglog(f, np.abs(h), "--", lw=1.0, label=f"digital, fs = {fs:g} Hz")
+    axes[0].loglog(tab_f, tab_w, "k.", label="ISO 2631-1 Table 3")
+    axes[1].semilogx(f, 100 * (np.abs(h) / analog - 1), lw=1.0)
+    axes[0].set_ylabel("$|W_k|$")
+    axes[1].set_ylabel("digital error [%]")
+    axes[1].set_xlabel("frequency [Hz]")
+    for ax in axes:
+        ax.grid(True, which="both", lw=0.3)
+    axes[0].legend(fontsize=8)
+    return _save(fig, path, title)
