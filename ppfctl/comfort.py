@@ -428,7 +428,7 @@ def acceleration_psd(a: Any, t: Any, *, segment_s: float = 8.0,
         Segment length [s] (shortened to the record if longer). The default
         8 s gives 0.125 Hz bins (Hann noise bandwidth 0.19 Hz), a quarter of
         the half-power bandwidth of the passive body mode
-        (:math:`2\zeta f_n \approx 0.76` Hz at 1.18 Hz): shorter segments
+        (:math:`2\\zeta f_n \\approx 0.76` Hz at 1.18 Hz): shorter segments
         flatten that peak (4 s: by about 10 %). A 50 s run then averages 11
         segments, a 30 s run 6.
     weighting : bool
@@ -490,9 +490,10 @@ def transmissibility(data: Any, *, input_label: str = "zr", output_label: str = 
         Signals of a run: road height ``zr`` and sprung-mass height ``x1``
         (:math:`z_s`) by default.
     segment_s : float
-        Welch segment length [s], as :func:`acceleration_psd`; with 8 s the
-        estimate of a 30-50 s passive run is within 3 % of
-        :func:`linear_quarter_car` from 0.5 to 40 Hz.
+        Welch segment length [s], as :func:`acceleration_psd`. With 8 s the
+        estimate from a 30 s passive run at 100 km/h deviates from
+        :func:`linear_quarter_car` by 0.6 % (median over the bins of
+        0.5-40 Hz; at most 7 %, the scatter of six averages) without bias.
 
     Returns
     -------

@@ -14,7 +14,8 @@ import pytest
 from ppfctl.cli import main
 
 SUMMARY_KEYS = ("rms_acc", "max_deflection", "max_tyre_load_ratio", "rms_force",
-                "max_force", "completed", "t_end", "funnel_breach", "wall_time_s")
+                "max_force", "rms_acc_wk", "vdv", "completed", "t_end", "funnel_breach",
+                "wall_time_s")
 ROW_KEYS = ("speed_kmh", "controller", "paper", "ours", "delta_pct", "status",
             "reason")
 
