@@ -168,7 +168,7 @@ def wk_sos(fs: float) -> np.ndarray:
     no aliasing, but squeezes the whole analog axis into ``[0, fs/2)``; the
     magnitude therefore falls short of the analog near Nyquist. At
     ``fs = 1000`` Hz (``output_dt = 1e-3``) the relative error at the
-    Table 3 bands is below 0.01 % up to 10 Hz, -0.1 % at 20 Hz, -0.5 % at
+    Table 3 bands is below 0.01 % up to 12.5 Hz, -0.06 % at 20 Hz, -0.5 % at
     50 Hz, -1.4 % at 80 Hz, -3.3 % at 100 Hz and -17 % at 160 Hz (where
     :math:`W_k` = 0.0285). At ``fs = 200`` Hz it is -1.9 % at 20 Hz and
     -7.5 % at 31.5 Hz.
@@ -429,8 +429,8 @@ def acceleration_psd(a: Any, t: Any, *, segment_s: float = 8.0,
         8 s gives 0.125 Hz bins (Hann noise bandwidth 0.19 Hz), a quarter of
         the half-power bandwidth of the passive body mode
         (:math:`2\\zeta f_n \\approx 0.76` Hz at 1.18 Hz): shorter segments
-        flatten that peak (4 s: by about 10 %). A 50 s run then averages 11
-        segments, a 30 s run 6.
+        flatten that peak (with 4 s, :func:`transmissibility` reads about
+        10 % low there). A 50 s run then averages 11 segments, a 30 s run 6.
     weighting : bool
         The PSD of :math:`a_w` instead of `a`.
 
