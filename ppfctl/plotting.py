@@ -96,23 +96,28 @@ def _save(fig, path: str | os.PathLike, title: str) -> str:
     return path
 
 
+def _save_spectra(fig, axes, ylabels: Sequence[str], path: str | os.PathLike,
+                  title: str) -> str:
+    """Label, grid and save a column of frequency-axis panels (legend on the first)."""
+    for ax, ylabel in zip(axes, ylabels):
+        ax.set_ylabel(ylabel)
+        ax.grid(True, which="both", lw=0.3)
+    axes[-1].set_xlabel("frequency [Hz]")
+    axes[0].legend(fontsize=8)
+    return _save(fig, path, title)
+
+
 def plot_psd(results: Sequence, labels: Sequence[str], path: str | os.PathLike, *,
              segment_s: float = 8.0, title: str = "") -> str:
     """Power spectral density of the sprung acceleration, plain and :math:`W_k`-weighted.
 
     Parameters
     ----------
-    results : sequence of SimulationResult
-        Runs to overlay (e.g. passive, FAC, proposed); a run that stopped
-        early is labelled with its stopping time.
-    labels : sequence of str
-        Legend entries.
-    path : path-like
-        PNG file to write.
+    results, labels, path, title
+        As :func:`plot_runs` (e.g. passive, FAC, proposed); a run that
+        stopped early is labelled with its stopping time.
     segment_s : float
         Welch segment length (:func:`ppfctl.comfort.acceleration_psd`).
-    title : str
-        Figure title.
 
     Returns
     -------
@@ -126,13 +131,8 @@ def plot_psd(results: Sequence, labels: Sequence[str], path: str | os.PathLike, 
             f, p = acceleration_psd(res["zs_ddot"], res.time, segment_s=segment_s,
                                     weighting=weighting)
             ax.loglog(f[1:], p[1:], lw=0.8, label=lab)
-    axes[0].set_ylabel("PSD of $\\ddot z_s$ [(m/s$^2$)$^2$/Hz]")
-    axes[1].set_ylabel("PSD of $W_k$-weighted $\\ddot z_s$")
-    axes[1].set_xlabel("frequency [Hz]")
-    for ax in axes:
-        ax.grid(True, which="both", lw=0.3)
-    axes[0].legend(fontsize=8)
-    return _save(fig, path, title)
+    return _save_spectra(fig, axes, ("PSD of $\\ddot z_s$ [(m/s$^2$)$^2$/Hz]",
+                                     "PSD of $W_k$-weighted $\\ddot z_s$"), path, title)
 
 
 def plot_transmissibility(results: Sequence, labels: Sequence[str],
@@ -169,14 +169,8 @@ def plot_transmissibility(results: Sequence, labels: Sequence[str],
         zs, zr = (car.output_labels.index(s) for s in ("x1", "zr"))
         axes[0].loglog(f, np.abs(g[zs, 0] / g[zr, 0]), "k--", lw=0.8,
                        label="passive, linearised at rest")
-    axes[0].set_ylabel("$|Z_s/Z_r|$")
-    axes[1].set_ylabel("coherence")
     axes[1].set_ylim(0, 1.05)
-    axes[1].set_xlabel("frequency [Hz]")
-    for ax in axes:
-        ax.grid(True, which="both", lw=0.3)
-    axes[0].legend(fontsize=8)
-    return _save(fig, path, title)
+    return _save_spectra(fig, axes, ("$|Z_s/Z_r|$", "coherence"), path, title)
 
 
 def plot_bode(path: str | os.PathLike, scenario=None, *, title: str = "") -> str:
@@ -190,12 +184,10 @@ def plot_bode(path: str | os.PathLike, scenario=None, *, title: str = "") -> str
 
     Parameters
     ----------
-    path : path-like
-        PNG file to write.
+    path, title
+        As :func:`plot_runs`.
     scenario : Scenario or str, optional
         Parameters (default: the random-road scenario).
-    title : str
-        Figure title.
 
     Returns
     -------
@@ -223,12 +215,10 @@ def plot_weighting(path: str | os.PathLike, fs: float = 1000.0, *,
 
     Parameters
     ----------
-    path : path-like
-        PNG file to write.
+    path, title
+        As :func:`plot_runs`.
     fs : float
         Sample rate of the digital realisation (:func:`ppfctl.comfort.wk_sos`).
-    title : str
-        Figure title.
 
     Returns
     -------
@@ -245,10 +235,4 @@ def plot_weighting(path: str | os.PathLike, fs: float = 1000.0, *,
     axes[0].loglog(f, np.abs(h), "--", lw=1.0, label=f"digital, fs = {fs:g} Hz")
     axes[0].loglog(tab_f, tab_w, "k.", label="ISO 2631-1 Table 3")
     axes[1].semilogx(f, 100 * (np.abs(h) / analog - 1), lw=1.0)
-    axes[0].set_ylabel("$|W_k|$")
-    axes[1].set_ylabel("digital error [%]")
-    axes[1].set_xlabel("frequency [Hz]")
-    for ax in axes:
-        ax.grid(True, which="both", lw=0.3)
-    axes[0].legend(fontsize=8)
-    return _save(fig, path, title)
+    return _save_spectra(fig, axes, ("$|W_k|$", "digital error [%]"), path, title)
