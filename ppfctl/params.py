@@ -161,6 +161,10 @@ class BioinspiredParams:
     n_x : float
         Number of joints (not given by the paper; 3 is the natural reading of
         Fig. 3, NOTES 4). It only scales the friction term.
+    base : {"unsprung", "road"}
+        What drives the reference, :math:`\\ddot z_u` (eq. 6, 8: the unsprung
+        mass, the default) or the road acceleration :math:`\\ddot z_r` (a
+        reading of Sec. 4, for the study of the published numbers).
     """
 
     M: float = 240.0
@@ -172,10 +176,12 @@ class BioinspiredParams:
     mu1: float = 1.0
     mu2: float = 0.155
     n_x: float = 3.0
+    base: str = "unsprung"
 
     def __post_init__(self) -> None:
         o = "reference"
         _finite(o, self)
+        _choice(o, self, "base", ("unsprung", "road"))
         _positive(o, self, "M", "L1", "L2")
         _nonnegative(o, self, "k_v", "k_h", "mu1", "mu2", "n_x")
         if not self.L1 < self.L2:
@@ -370,6 +376,10 @@ class FACParams:
         Adaptation gain.
     sigma : float
         sigma-modification (0: none).
+    fls_inputs : {"tracking", "suspension"}
+        The FLS's inputs: the tracking states :math:`(x_{s1}, x_{s2})`, or the
+        suspension's :math:`(z_1, z_2)`, on which the unknown suspension force
+        :math:`\\chi` of eq. (41) depends.
     """
 
     lambda1: float = 10.0
@@ -380,9 +390,11 @@ class FACParams:
     width: float = 1.0
     gamma: float = 1.0
     sigma: float = 0.0
+    fls_inputs: str = "tracking"
 
     def __post_init__(self) -> None:
         o = "fac"
+        _choice(o, self, "fls_inputs", ("tracking", "suspension"))
         _finite(o, self)
         _positive(o, self, "lambda1", "lambda2", "range_z1", "range_z2", "width")
         _nonnegative(o, self, "gamma", "sigma")
@@ -618,6 +630,9 @@ class Scenario:
         if not abs(ref.L1 * math.sin(ref.theta1) + 0.5 * self.y0[0]) < ref.L1:
             lo, hi = ref.y1_domain
             _fail(o, "y0", self.y0, f"y1 inside the reference domain ({lo:.4g}, {hi:.4g})")
+        if ref.base == "road" and isinstance(self.road, FileRoad):
+            _fail(o, "reference.base", ref.base,
+                  "'unsprung' with a file road (a table has no second derivative to trust)")
 
     @property
     def theta_nominal(self) -> float:
