@@ -619,7 +619,8 @@ def linear_reference(scenario: Scenario | str | None = None) -> control.StateSpa
     Returns
     -------
     control.StateSpace
-        Input ``a_base`` (:math:`\\ddot z_u`); outputs ``y1`` (the reference
+        Input ``a_base`` (:math:`\\ddot z_u`, or the road acceleration with
+        ``reference.base = "road"``); outputs ``y1`` (the reference
         deflection that :math:`z_1` tracks) and ``a_abs``
         :math:`= \\ddot y_1 + \\ddot z_u`, the absolute acceleration of the
         reference mass: the sprung acceleration of a perfect tracker.
