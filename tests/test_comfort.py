@@ -354,7 +354,7 @@ def test_comfort_figures(tmp_path, passive30):
         path = tmp_path / f"{name}.png"
         assert write(path) == str(path)
         assert path.stat().st_size > 10_000
-    assert plotting._run_label(short, "x").startswith("x (stopped at ")
+    assert plotting._label(short, "x").startswith("x (xi")   # names the breach
 
 
 def test_figures_reject_mismatched_labels(passive30):
