@@ -25,6 +25,7 @@ __all__ = ["paper_values", "compare", "MATCH_TOLERANCE_PCT", "TARGETS", "RunCach
            "passive_table", "controller_table", "timing_table", "format_table",
            "READINGS", "readings_table", "format_readings", "GAIN_SCALES",
            "gain_sweep", "FAC_GRID", "FAC_LIMITS", "fac_tuning", "fac_sensitivity",
+           "tracking_limit",
            "mass_sweep", "conclusion", "plan", "reproduce", "write_report"]
 
 #: A computed value within this many percent of the paper's is a ``match``.
@@ -447,7 +448,25 @@ def fac_sensitivity(runs: RunCache, speed_kmh: float = 100.0, seed: int = 0,
     return rows
 
 
-def _format_fac(tuning: list[dict], sensitivity: list[dict]) -> str:
+def tracking_limit(result: SimulationResult) -> float:
+    """RMS of the reference model's absolute acceleration :math:`-(f+g)/M` along a run.
+
+    A controller that tracked the reference perfectly (:math:`z_1 = y_1`)
+    would give the sprung mass exactly this acceleration (eq. 8 with
+    :math:`\\ddot z_s = \\ddot z_u + \\ddot y_1`): the floor of every tracking
+    controller on that road.
+    """
+    from .closedloop import loop_params
+    from .metrics import rms
+    from .reference import R_M, pack_reference, reference_forces
+
+    p = pack_reference(loop_params(result.controller, result.scenario))
+    acc = np.array([-sum(reference_forces(a, b, p)[:2]) / p[R_M]
+                    for a, b in zip(result["y1"], result["y2"])])
+    return rms(acc, result.time)
+
+
+def _format_fac(tuning: list[dict], sensitivity: list[dict], limit: dict) -> str:
     from .params import FACParams
 
     d = FACParams()
@@ -474,6 +493,9 @@ def _format_fac(tuning: list[dict], sensitivity: list[dict]) -> str:
                      f"{r['max_tyre_load_ratio']:.3f} | {r['max_deflection']:.4f} | "
                      f"{r['max_force']:.4g} |")
     lines += ["", f"(best 10 of {len(tuning)}; all in `results.json`)", "",
+              f"Perfect tracking would give the sprung mass the reference's own "
+              f"acceleration: its RMS along the default FAC's run (100 km/h, seed 0) is "
+              f"{limit['reference_rms']:.4g} m/s², the FAC's {limit['fac_rms']:.4g}.", "",
               "Sensitivity at 100 km/h, seed 0, one factor at a time around the defaults "
               "(rates: FAC RMS over passive RMS and over the proposed run's RMS):", "",
               "| parameter | value | RMS [m/s²] | FAC/passive | FAC/proposed | completes "
@@ -545,7 +567,7 @@ def plan(targets: Iterable[str], seeds: int) -> int:
              "table6": 8, "fig4": 3, "fig5": 3, "fig6": 3 * len(FIG6_MASSES),
              "fig7": 4, "fig8": 4,
              "readings": 4 * len(READINGS) + 3 * len(GAIN_SCALES),
-             "fac": n_fac + 2 + sum(len(v) for v in FAC_SENSITIVITY.values())}
+             "fac": n_fac + 3 + sum(len(v) for v in FAC_SENSITIVITY.values())}
     return sum(steps[t] for t in targets)
 
 
@@ -611,6 +633,9 @@ def reproduce(targets: Iterable[str] = ("all",), out_dir: str | os.PathLike = "p
             results["fac_tuning"] = fac_tuning(
                 progress=runs.tick, duration=min(duration or math.inf, _FAC_TUNE["duration"]))
             results["fac_sensitivity"] = fac_sensitivity(runs)
+            fac = runs.get("random", "fac", 100.0, seed)
+            results["fac_limit"] = {"reference_rms": tracking_limit(fac),
+                                    "fac_rms": fac.metrics["rms_acc"]}
     results["conclusion"] = conclusion(results)
     write_report(out_dir, results, figures)
     if docs_dir is not None:
@@ -643,6 +668,12 @@ def conclusion(results: Mapping[str, Any]) -> list[str]:
         out.append("The FAC (standard FLS, tuned on another seed) reduces the passive RMS by "
                    + ", ".join(f"{x:.0f} %" for x in red) + " (paper: "
                    + ", ".join(f"{x:.0f} %" for x in red_paper) + ").")
+    lim = results.get("fac_limit")
+    if lim:
+        out.append(f"Perfect tracking of the bioinspired reference would give "
+                   f"{lim['reference_rms']:.3g} m/s² at 100 km/h (seed 0); the tuned FAC "
+                   f"reaches {lim['fac_rms']:.3g}: the reference model is a far better "
+                   "isolator than either published column shows.")
     rd = results.get("readings")
     if rd:
         names = sorted({r["reading"] for r in rd})
@@ -766,7 +797,8 @@ def write_report(out_dir: str | os.PathLike, results: Mapping[str, Any],
         parts += ["## Readings", "", format_readings(results["readings"]),
                   _format_gain_sweep(results["gain_sweep"])]
     if "fac_tuning" in results:
-        parts += ["## FAC", "", _format_fac(results["fac_tuning"], results["fac_sensitivity"])]
+        parts += ["## FAC", "", _format_fac(results["fac_tuning"], results["fac_sensitivity"],
+                                            results["fac_limit"])]
     path = os.path.join(out_dir, name)
     with open(path, "w") as fh:
         fh.write("\n".join(parts))

@@ -353,11 +353,16 @@ class FACParams:
     """Fuzzy adaptive comparator of ref. [31], eq. (38)-(39), with a standard FLS.
 
     The paper specifies only eq. (38)-(39) (NOTES 9); every other choice is a
-    parameter here. The FLS has Gaussian memberships on the two tracking
-    states :math:`x_{s1} = z_1 - y_1`, :math:`x_{s2} = z_2 - y_2` (``n_sets``
-    evenly spaced centres on ``[-range, range]``, width ``width`` times the
-    spacing), product inference over all ``n_sets**2`` rules and
+    parameter here. The FLS has Gaussian memberships on two inputs, the
+    suspension's :math:`(z_1, z_2)` or the tracking states
+    :math:`x_{s1} = z_1 - y_1`, :math:`x_{s2} = z_2 - y_2` (``fls_inputs``;
+    ``n_sets`` evenly spaced centres on ``[-range, range]``, width ``width``
+    times the spacing), product inference over all ``n_sets**2`` rules and
     centre-average defuzzification, so :math:`\\phi` is a partition of unity.
+    The default gains are the best feasible candidate of the grid
+    :data:`ppfctl.experiments.FAC_GRID` on a tuning road (seed 1, not the
+    reported seed 0); ``ppfctl reproduce fac`` shows the grid and how the
+    comparison moves with the rule count and the gains.
     The adaptive law uses the sign that makes :math:`\\dot V \\le 0` for eq. (40)
     (eq. 39 as printed has the opposite sign; see the errata):
     :math:`\\dot{\\hat w} = \\gamma (e_2\\phi - \\sigma\\hat w)`.
@@ -382,15 +387,17 @@ class FACParams:
         :math:`\\chi` of eq. (41) depends.
     """
 
-    lambda1: float = 10.0
-    lambda2: float = 10.0
+    # the best feasible candidate of ppfctl.experiments.FAC_GRID (`ppfctl
+    # reproduce fac` reports it and checks these defaults against it)
+    lambda1: float = 3.0
+    lambda2: float = 1e4
     n_sets: int = 5
     range_z1: float = 0.02
     range_z2: float = 0.2
     width: float = 1.0
-    gamma: float = 1.0
+    gamma: float = 1e4
     sigma: float = 0.0
-    fls_inputs: str = "tracking"
+    fls_inputs: str = "suspension"
 
     def __post_init__(self) -> None:
         o = "fac"
