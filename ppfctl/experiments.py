@@ -127,8 +127,9 @@ def _reason(controller: str, r: SimulationResult) -> str:
     if not r.completed:
         return _breach_reason(r) + " (§ Readings)"
     if controller in ("fac", "fac-ppf"):
-        return ("ref. [31]'s FLS is unspecified (NOTES 9): a standard FLS, gains from "
-                "the grid of § FAC")
+        return ("ref. [31]'s FLS and gains are unspecified (NOTES 9): a standard FLS "
+                "with the best gains of a grid tracks the reference almost perfectly "
+                "(§ FAC: tracking limit)")
     return "the printed controller completes but differs: see § Readings"
 
 
@@ -241,9 +242,9 @@ def timing_table(table: str, runs: RunCache, seed: int = 0) -> list[dict]:
         ratio = cost["fac"][0] / cost["proposed"][0]
         rows.append({"speed_kmh": v, "controller": "fac/proposed"}
                     | compare(paper_ratio, ratio,
-                              "per simulated second; the FAC's cost grows with its "
-                              "n_sets**2 rules, the proposed loop is stiff (Radau) "
-                              "near its walls")
+                              "per simulated second; compiled, the FLS's rules cost "
+                              "little (per-evaluation ratio); the high-gain FAC and the "
+                              "proposed loop near its walls are both stiff, which costs steps")
                     | {"per_evaluation_ratio": cost["fac"][1] / cost["proposed"][1]})
     return rows
 

@@ -68,11 +68,12 @@ def plot_runs(results: Sequence, labels: Sequence[str], path: str | os.PathLike,
     fig, axes = plt.subplots(len(panels), 1, figsize=(8, 2.2 * len(panels) + 0.6),
                              sharex=True, squeeze=False)
     axes = axes[:, 0]
-    for res, lab in zip(results, labels):
+    for i, (res, lab) in enumerate(zip(results, labels)):
         for ax, (sig, _) in zip(axes, panels):
-            line, = ax.plot(res.time, res[sig], lw=0.7, label=_label(res, lab))
+            ax.plot(res.time, res[sig] if res.time.size else [], color=f"C{i}", lw=0.7,
+                    label=_label(res, lab))
             if res.funnel_breach and res.time.size:
-                ax.axvline(res.funnel_breach["time"], color=line.get_color(), ls=":", lw=0.8)
+                ax.axvline(res.funnel_breach["time"], color=f"C{i}", ls=":", lw=0.8)
     limits = {"z1": results[0].scenario.plant.z_max if results else None,
               "tyre_load_ratio": 1.0}
     for ax, (sig, ylabel) in zip(axes, panels):
@@ -133,14 +134,14 @@ def plot_tracking(results: Sequence, labels: Sequence[str], path: str | os.PathL
 
     fig, axes = plt.subplots(3, 1, figsize=(8, 7.5), sharex=True)
     t_end = 0.0
-    for res, lab in zip(results, labels):
-        lab = _label(res, lab)
+    for i, (res, lab) in enumerate(zip(results, labels)):
+        style = {"color": f"C{i}", "lw": 0.8}  # one colour per run on every panel
+        axes[0].plot(res.time, res["x1"] if res.time.size else [], label=_label(res, lab),
+                     **style)
         if not res.time.size:
-            axes[0].plot([], [], label=lab)
             continue
-        axes[0].plot(res.time, res["x1"], lw=0.8, label=lab)
-        axes[1].plot(res.time, res["x2"], lw=0.8)
-        axes[2].plot(res.time, res["z1"] - res["y1"], lw=0.8)
+        axes[1].plot(res.time, res["x2"], **style)
+        axes[2].plot(res.time, res["z1"] - res["y1"], **style)
         t_end = max(t_end, res.time[-1])
     if results:
         t = np.linspace(0.0, max(t_end, results[0].scenario.duration), 2000)
