@@ -40,13 +40,15 @@ def _check_controller(controller: str) -> None:
                          + ", ".join(repr(c) for c in CONTROLLERS))
 
 
-def _fac_ppf(controller: str, scenario: Scenario) -> dict:
-    """The funnel of the FAC with PPF: the proposed controller's first funnel
-    (its step-1 error is the same :math:`x_{s1} = z_1 - y_1`) and breach option."""
-    if controller != "fac-ppf":
-        return {}
+def _fac_options(controller: str, scenario: Scenario) -> dict:
+    """The FACs' options held in ``controller``: the force limit, and for the
+    FAC with PPF the proposed controller's first funnel (its step-1 error is the
+    same :math:`x_{s1} = z_1 - y_1`) and breach option."""
     c = scenario.controller
-    return {"ppf": c.ppf1, "on_breach": c.on_breach, "clip_margin": c.clip_margin}
+    if controller != "fac-ppf":
+        return {"u_max": c.u_max}
+    return {"u_max": c.u_max, "ppf": c.ppf1, "on_breach": c.on_breach,
+            "clip_margin": c.clip_margin}
 
 
 def output_labels(controller: str, scenario: Scenario) -> tuple[str, ...]:
@@ -77,7 +79,8 @@ def loop_params(controller: str, scenario: Scenario) -> dict:
     if controller == "proposed":
         out |= proposed_params(scenario.controller, scenario.theta_nominal)
     elif controller in ("fac", "fac-ppf"):
-        out |= fac_params(scenario.fac, scenario.theta_nominal, **_fac_ppf(controller, scenario))
+        out |= fac_params(scenario.fac, scenario.theta_nominal,
+                          **_fac_options(controller, scenario))
     out |= road_params(scenario.road, scenario.duration)
     out |= disturbance_params(scenario.disturbance, scenario.plant.m_s)
     return out
@@ -120,16 +123,27 @@ def closed_loop(controller: str = "proposed", scenario: Scenario | str | None = 
     _check_controller(controller)
     if scenario is None or isinstance(scenario, str):
         scenario = paper_scenario(scenario or "random")
-    plant = plant_block(scenario.plant)
-    reference = reference_block(scenario.reference)
     if controller == "proposed":
         ctrl = proposed_block(scenario.controller, scenario.theta_nominal)
     elif controller in ("fac", "fac-ppf"):
         ctrl = fac_block(scenario.fac, scenario.theta_nominal,
-                         **_fac_ppf(controller, scenario))
+                         **_fac_options(controller, scenario))
     else:
         ctrl = passive_block()
+    return _interconnect(ctrl, controller, scenario, name)
+
+
+def _interconnect(ctrl: control.NonlinearIOSystem, controller: str, scenario: Scenario,
+                  name: str) -> control.InterconnectedSystem:
+    """Wire the controller block `ctrl` (named ``controller``, with the outputs
+    and the inputs of `controller`'s block) into the loop of :func:`closed_loop`.
+
+    A sampled run wires its held-command block like the passive one: a block
+    of time alone (:func:`ppfctl.sampled.held_loop`).
+    """
     ctrl_out = _CTRL_OUTPUTS[controller]
+    plant = plant_block(scenario.plant)
+    reference = reference_block(scenario.reference)
     roads = road_blocks(scenario.road, scenario.duration)
     dist = disturbance_block(scenario.disturbance, scenario.plant.m_s)
     connections = [

@@ -1,5 +1,6 @@
-"""Controllers: the approximation-free controller (eq. 13-18), passive, and the
-fuzzy adaptive comparators (FAC, eq. 38-39; FAC with PPF, eq. 42-46).
+"""Controllers: the approximation-free controller (eq. 13-18), passive, the
+fuzzy adaptive comparators (FAC, eq. 38-39; FAC with PPF, eq. 42-46), and the
+held command of a sampled-data controller through an actuator lag.
 
 The approximation-free controller is static (no states): at time t it maps
 the measured plant state and the reference state to the force ``u`` through
@@ -36,6 +37,7 @@ __all__ = [
     "proposed_block", "passive_output", "passive_block", "FAC_OUTPUTS",
     "FAC_PPF_OUTPUTS", "fac_params", "pack_fac", "fac_nstates", "fac_basis", "fac_funnel",
     "fac_law", "fac_update", "fac_output", "fac_block",
+    "HELD_OUTPUTS", "held_params", "pack_held", "unpack_held", "held_force", "held_output", "held_block",
 ]
 
 #: Measured signals every feedback controller receives.
@@ -87,6 +89,15 @@ def pack_proposed(params: Mapping, prefix: str = "controller") -> np.ndarray:
 
 
 @jit
+def _saturate(force, u_max):
+    """``force`` limited to ``[-u_max, u_max]`` (``u_max = 0``: no limit); a NaN
+    (a breached funnel) stays NaN so that the breach is still seen."""
+    if u_max > 0.0 and force == force:
+        return min(max(force, -u_max), u_max)
+    return force
+
+
+@jit
 def _funnel_xi(t, e, p, i):
     """Normalised error of funnel ``i`` (0-based) and its bounds."""
     b = C_PPF + _PPF_LEN * i
@@ -125,9 +136,7 @@ def proposed_law(t, u, p):
         u2 = u2 / theta
     e3 = u[1] - u2
     xi3, eps3 = _step(t, e3, p, 2)
-    force = -p[C_K3] * eps3 / theta
-    if p[C_UMAX] > 0.0 and force == force:  # saturate; a NaN (breach) stays NaN
-        force = min(max(force, -p[C_UMAX]), p[C_UMAX])
+    force = _saturate(-p[C_K3] * eps3 / theta, p[C_UMAX])
     return force, u1, u2, e1, e2, e3, xi1, xi2, xi3, eps1, eps2, eps3
 
 
@@ -243,16 +252,19 @@ FAC_OUTPUTS = ("u", "e1", "e2", "fls")
 FAC_PPF_OUTPUTS = ("u", "s1", "s2", "fls", "xi1")
 # packed: lambda1, lambda2, theta, n_sets, range_z1, range_z2, width, gamma, sigma,
 # the FLS inputs (0: x_s1, x_s2; 1: z1, z2), then the PPF of eq. (42) (flag, clip, clip margin, and the 8 funnel numbers of
-# the proposed controller's layout: rhoU0, rhoUinf, lU, rhoL0, rhoLinf, lL, dL, dU)
+# the proposed controller's layout: rhoU0, rhoUinf, lU, rhoL0, rhoLinf, lL, dL, dU),
+# then the force limit (0: none)
 F_L1, F_L2, F_THETA, F_N, F_R1, F_R2, F_W, F_GAMMA, F_SIGMA = range(9)
 F_INPUTS, F_PPF_ON, F_CLIP, F_MARGIN, F_RHO = 9, 10, 11, 12, 13
+F_UMAX = F_RHO + _PPF_LEN
 #: FLS input choices of :class:`~ppfctl.params.FACParams` (packed codes).
 FLS_INPUTS = {"tracking": 0.0, "suspension": 1.0}
-_F_LEN = F_RHO + _PPF_LEN
+_F_LEN = F_UMAX + 1
 
 
 def fac_params(p, theta: float, prefix: str = "fac", ppf=None,
-               on_breach: str = "stop", clip_margin: float = 1e-6) -> dict:
+               on_breach: str = "stop", clip_margin: float = 1e-6,
+               u_max: float | None = None) -> dict:
     """Block parameters of the fuzzy adaptive comparator (:class:`~ppfctl.params.FACParams`).
 
     Parameters
@@ -268,12 +280,15 @@ def fac_params(p, theta: float, prefix: str = "fac", ppf=None,
         with PPF of eq. (45)-(46).
     on_breach, clip_margin :
         As :class:`~ppfctl.params.ControllerParams` (with `ppf` only).
+    u_max : float, optional
+        Force limit [N] (``controller.u_max``); None: none.
     """
     out = {f"{prefix}.lambda1": p.lambda1, f"{prefix}.lambda2": p.lambda2,
            f"{prefix}.theta": theta, f"{prefix}.n_sets": p.n_sets,
            f"{prefix}.range_z1": p.range_z1, f"{prefix}.range_z2": p.range_z2,
            f"{prefix}.width": p.width, f"{prefix}.gamma": p.gamma,
-           f"{prefix}.sigma": p.sigma, f"{prefix}.fls_inputs": p.fls_inputs}
+           f"{prefix}.sigma": p.sigma, f"{prefix}.fls_inputs": p.fls_inputs,
+           f"{prefix}.u_max": u_max}
     if ppf is not None:
         out |= {f"{prefix}.ppf": ppf.upper() + ppf.lower() + (ppf.delta_L, ppf.delta_U),
                 f"{prefix}.on_breach": on_breach, f"{prefix}.clip_margin": clip_margin}
@@ -287,11 +302,12 @@ def pack_fac(params: Mapping, prefix: str = "fac") -> np.ndarray:
     p = np.zeros(_F_LEN)
     p[:F_INPUTS] = [params[f"{prefix}.{k}"] for k in keys]
     p[F_INPUTS] = FLS_INPUTS[params[f"{prefix}.fls_inputs"]]
+    p[F_UMAX] = params[f"{prefix}.u_max"] or 0.0
     if f"{prefix}.ppf" in params:
         p[F_PPF_ON] = 1.0
         p[F_CLIP] = 1.0 if params[f"{prefix}.on_breach"] == "clip" else 0.0
         p[F_MARGIN] = params[f"{prefix}.clip_margin"]
-        p[F_RHO:] = params[f"{prefix}.ppf"]
+        p[F_RHO:F_UMAX] = params[f"{prefix}.ppf"]
     return p
 
 
@@ -371,7 +387,8 @@ def fac_law(t, u, w, p, phi):
     :math:`\\dot\\alpha_2 = -\\gamma_1\\varepsilon_{s2}`; :math:`\\gamma_{1,2}` are
     ``lambda1, lambda2`` and ``(e1, e2)`` carry :math:`(s_1, s_2)`. The FLS
     inputs are :math:`(x_{s1}, x_{s2})` or the suspension's :math:`(z_1, z_2)`
-    (``fls_inputs``), in both.
+    (``fls_inputs``), in both. The force is saturated at ``u_max`` when one
+    is packed (a NaN beyond the funnel stays NaN).
     """
     z1 = u[0] - u[2]
     z2 = u[1] - u[3]
@@ -388,11 +405,11 @@ def fac_law(t, u, w, p, phi):
         e1 = xs1
         e2 = xs2 + p[F_L1] * xs1
         force = (-p[F_L2] * e2 - e1 - wphi - p[F_L1] * xs2) / p[F_THETA]
-        return force, e1, e2, wphi, 0.0
+        return _saturate(force, p[F_UMAX]), e1, e2, wphi, 0.0
     xi, s1, eps2, r = fac_funnel(t, xs1, xs2, p)
     s2 = eps2 + p[F_L1] * s1
     force = (-p[F_L2] * s2 - s1 - wphi - p[F_L1] * eps2) / (r * p[F_THETA])
-    return force, s1, s2, wphi, xi
+    return _saturate(force, p[F_UMAX]), s1, s2, wphi, xi
 
 
 @jit
@@ -427,7 +444,8 @@ def fac_output(t, x, u, p):
 
 def fac_block(params=None, theta: float = 1 / 240.0, name: str = "controller",
               prefix: str = "fac", ppf=None, on_breach: str = "stop",
-              clip_margin: float = 1e-6) -> control.NonlinearIOSystem:
+              clip_margin: float = 1e-6, u_max: float | None = None
+              ) -> control.NonlinearIOSystem:
     """The fuzzy adaptive comparator as a :class:`control.NonlinearIOSystem`.
 
     Parameters
@@ -442,6 +460,8 @@ def fac_block(params=None, theta: float = 1 / 240.0, name: str = "controller",
         With a funnel on :math:`x_{s1}`, the FAC with PPF of eq. (42)-(46).
     on_breach, clip_margin :
         Breach handling of the PPF (:class:`~ppfctl.params.ControllerParams`).
+    u_max : float, optional
+        Force limit [N]; None: none.
 
     Returns
     -------
@@ -465,4 +485,98 @@ def fac_block(params=None, theta: float = 1 / 240.0, name: str = "controller",
                       name=name, inputs=CONTROLLER_INPUTS,
                       outputs=FAC_OUTPUTS if ppf is None else FAC_PPF_OUTPUTS,
                       states=tuple(f"w{k}" for k in range(n)),
-                      params=fac_params(params, theta, prefix, ppf, on_breach, clip_margin))
+                      params=fac_params(params, theta, prefix, ppf, on_breach, clip_margin,
+                                        u_max))
+
+
+# --------------------------------------------------------------------------
+# Sampled-data controller: the held command through a first-order actuator
+# --------------------------------------------------------------------------
+HELD_OUTPUTS = ("u",)
+# packed: sample instant t_k, held command u_k, force F_k at t_k, lag rate 2 pi f_a
+# (0: no lag)
+H_T0, H_U, H_F0, H_RATE = range(4)
+_HELD_KEYS = ("t0", "u_cmd", "f0", "lag_rate")
+
+
+def held_params(t0: float = 0.0, u: float = 0.0, f0: float = 0.0,
+                lag_hz: float | None = None, prefix: str = "controller") -> dict:
+    """Block parameters of the held command of one sample interval.
+
+    Parameters
+    ----------
+    t0 : float
+        Sample instant :math:`t_k` [s].
+    u : float
+        Command :math:`u_k` computed at :math:`t_k` and held [N].
+    f0 : float
+        Applied force :math:`F(t_k)` [N] (the lag's state at the sample).
+    lag_hz : float or None
+        Actuator bandwidth :math:`f_a` [Hz]; None: the force is the command.
+    prefix : str
+        Key prefix (the block's name).
+    """
+    rate = 0.0 if lag_hz is None else 2.0 * math.pi * lag_hz
+    return unpack_held(np.array([t0, u, f0, rate]), prefix)
+
+
+def pack_held(params: Mapping, prefix: str = "controller") -> np.ndarray:
+    """Packed vector ``[t_k, u_k, F_k, 2 pi f_a]`` of :func:`held_force`."""
+    return np.array([params[f"{prefix}.{k}"] for k in _HELD_KEYS], dtype=float)
+
+
+def unpack_held(p: np.ndarray, prefix: str = "controller") -> dict:
+    """Block parameters of a packed held command (inverse of :func:`pack_held`)."""
+    return {f"{prefix}.{k}": float(v) for k, v in zip(_HELD_KEYS, p)}
+
+
+@jit
+def held_force(t, p):
+    """Applied force on a sample interval: the zero-order-held command through
+    the first-order lag :math:`\\dot F = 2\\pi f_a (u_k - F)`.
+
+    The lag is solved exactly,
+    :math:`F(t) = u_k + (F_k - u_k) e^{-2\\pi f_a (t - t_k)}`, so it adds
+    no state and no stiffness to the integrated loop; without a lag (rate 0)
+    :math:`F = u_k`. ``p`` is :func:`pack_held`'s vector.
+    """
+    if p[H_RATE] <= 0.0:
+        return p[H_U]
+    return p[H_U] + (p[H_F0] - p[H_U]) * math.exp(-p[H_RATE] * (t - p[H_T0]))
+
+
+@jit
+def held_output(t, x, u, p):
+    """Output ``u`` (the applied force) of the held-command block."""
+    y = np.empty(1)
+    y[0] = held_force(t, p)
+    return y
+
+
+def held_block(name: str = "controller", **held) -> control.NonlinearIOSystem:
+    """The held command of a sampled-data controller as a static block of time.
+
+    A sampled run changes its parameters (:func:`held_params`) at every
+    sample; in between it is a known function of time, like a road block.
+
+    Parameters
+    ----------
+    name : str
+        System name and parameter-key prefix.
+    **held
+        Initial :func:`held_params` (``t0``, ``u``, ``f0``, ``lag_hz``).
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        No inputs or states; output :data:`HELD_OUTPUTS`.
+
+    Examples
+    --------
+    >>> from ppfctl.controllers import held_block
+    >>> b = held_block(u=100.0, lag_hz=10.0)
+    >>> round(float(b.output(0.1, [], [])[0]), 3)        # 100 (1 - e^{-2 pi})
+    99.813
+    """
+    return make_block(None, held_output, lambda prm: pack_held(prm, name), name=name,
+                      inputs=0, outputs=HELD_OUTPUTS, params=held_params(prefix=name, **held))

@@ -35,7 +35,7 @@ import numpy as np
 
 from ._jit import jit
 from .controllers import (F_CLIP, F_PPF_ON, F_RHO, fac_funnel, fac_law, fac_update_into,
-                          proposed_law, proposed_xi)
+                          held_force, proposed_law, proposed_xi)
 from .plant import plant_accelerations, plant_output_into
 from .reference import R_BASE, reference_acceleration
 from .roads import (bump_road, disturbance, random_road_rate, road_acceleration, sine_road,
@@ -45,8 +45,9 @@ __all__ = ["ROAD_KINDS", "CONTROLLER_KINDS", "METHODS", "rhs", "outputs", "outpu
            "funnel_ratio", "integrate"]
 
 ROAD_KINDS = {"random": 0, "bump": 1, "sine": 2, "file": 3}
-# the FAC with PPF is the FAC's kernel with its funnel switched on in the packed vector
-CONTROLLER_KINDS = {"passive": 0, "proposed": 1, "fac": 2, "fac-ppf": 2}
+# the FAC with PPF is the FAC's kernel with its funnel switched on in the packed vector;
+# "held" is a sampled-data controller's command between two samples (ppfctl.sampled)
+CONTROLLER_KINDS = {"passive": 0, "proposed": 1, "fac": 2, "fac-ppf": 2, "held": 3}
 METHODS = {"ros23": 0, "dopri5": 1, "rk4": 2, "euler": 3, "radau": 4}
 
 #: Integration status codes.
@@ -109,6 +110,8 @@ def rhs_into(dX, t, X, omega, kinds, pp, pr, pc, pw, pd):
         force = proposed_law(t, X, pc)[0]
     elif kinds[1] == 2:
         force = _fac_force(t, X, kinds, pc)
+    elif kinds[1] == 3:
+        force = held_force(t, pc)
     else:
         force = 0.0
     a_s, a_u = plant_accelerations(X, force, zr, zr_dot, disturbance(t, pd), pp)
@@ -164,6 +167,9 @@ def outputs_into(y, t, X, omega, kinds, pp, pr, pc, pw, pd):
         k += 12
     elif kinds[1] == 2:
         k += _fac_outputs(y, k, t, X, kinds, pc)
+    elif kinds[1] == 3:
+        y[k] = held_force(t, pc)
+        k += 1
     else:
         y[k] = 0.0
         k += 1

@@ -11,6 +11,10 @@ of the paper that the evidence supports (see the docs' errata page):
 * :class:`PPF` and :class:`ControllerParams` -- eq. (13)-(18), Remark 1.
 * :class:`RandomRoad`, :class:`BumpRoad`, :class:`SineRoad`, :class:`FileRoad`
   and :class:`Disturbance` -- eq. (56), (58), Sec. 4.3, Table 5.
+* :class:`ActuatorParams` -- how the controller is realised: sampling with a
+  zero-order hold, a first-order actuator lag and sensor noise (the paper's
+  ideal continuous controller by default); :func:`plant_mismatch` gives the
+  overrides of a plant that differs from what the controllers assume.
 * :class:`Scenario` -- one of the paper's three test cases (Sec. 4.1-4.3), each
   with its own controller parameters and initial state; any field can be
   overridden by a dotted key such as ``"plant.m_s"`` or
@@ -30,8 +34,8 @@ import numpy as np
 
 __all__ = [
     "SuspensionParams", "BioinspiredParams", "PPF", "ControllerParams", "FACParams",
-    "RandomRoad", "BumpRoad", "SineRoad", "FileRoad", "Disturbance",
-    "Scenario", "paper_scenario", "SCENARIOS", "KMH",
+    "RandomRoad", "BumpRoad", "SineRoad", "FileRoad", "Disturbance", "ActuatorParams",
+    "Scenario", "paper_scenario", "plant_mismatch", "SCENARIOS", "KMH",
 ]
 
 #: One km/h in m/s (eq. 56 uses V in m/s, NOTES 2).
@@ -308,7 +312,10 @@ class ControllerParams:
         Relative margin used by ``"clip"``: :math:`\\xi` is held within
         :math:`(1 - \\text{margin})` of the bound.
     u_max : float or None
-        Actuator force limit [N] (saturation of eq. 18's output); None: none.
+        Actuator force limit [N]; None: none. The force of every controller
+        (eq. 18 of the proposed one, eq. 38 or 45 of the FACs) is saturated to
+        :math:`[-u_{max}, u_{max}]`, continuous or sampled
+        (:class:`ActuatorParams`); the FAC's adaptive law is not told.
     """
 
     k1: float = 0.01
@@ -582,6 +589,94 @@ class Disturbance:
             _fail(o, "enabled", self.enabled, "True or False")
 
 
+# --------------------------------------------------------------------------
+# Realisation of the controller: sampling, actuator lag, sensor noise
+# --------------------------------------------------------------------------
+@dataclass(frozen=True)
+class ActuatorParams:
+    """How the controller reaches the plant: sampling, actuator lag, sensor noise.
+
+    The defaults are the paper's ideal controller: continuous in time, its
+    force applied as computed, the states measured exactly. Setting `period`
+    makes it a sampled-data controller (:mod:`ppfctl.sampled`): at each
+    instant :math:`t_k = k T` it reads the (noisy) states, computes its
+    command :math:`u_k`, and a zero-order hold keeps :math:`u_k` until
+    :math:`t_{k+1}`; with `lag_hz` the applied force :math:`F` follows the
+    held command through :math:`\\dot F = 2\\pi f_a (u_k - F)`, from rest
+    (:math:`F(0) = 0`).
+
+    Parameters
+    ----------
+    period : float or None
+        Sampling period T [s]; None: continuous. :func:`ppfctl.simulate`
+        requires it to be an integer multiple or an integer fraction of the
+        output step, and at most the duration.
+    lag_hz : float or None
+        Bandwidth :math:`f_a` [Hz] of a first-order actuator; None: the force
+        is the held command. Needs `period`.
+    noise_std : tuple of 4 floats
+        Standard deviations of zero-mean Gaussian noise added to the measured
+        plant states :math:`x_1..x_4` [m, m/s, m, m/s], drawn once per sample
+        (the reference states :math:`y_1, y_2` are the controller's own and
+        exact). Non-zero values need `period`.
+    noise_seed : int
+        Seed of the sensor noise: the same seed gives the same numbers.
+
+    Notes
+    -----
+    Force saturation is ``controller.u_max`` (:class:`ControllerParams`), for
+    every controller, continuous or sampled. Mismatch between the plant and
+    what the controllers assume is a plant override with the controller's
+    nominal mass pinned (:func:`plant_mismatch`).
+
+    Examples
+    --------
+    >>> from ppfctl.params import paper_scenario
+    >>> scn = paper_scenario("random").with_overrides(
+    ...     {"actuator.period": "2e-3", "actuator.lag_hz": 30})
+    >>> scn.actuator.sampled, scn.actuator.lag_hz
+    (True, 30.0)
+    """
+
+    period: float | None = None
+    lag_hz: float | None = None
+    noise_std: tuple = (0.0, 0.0, 0.0, 0.0)
+    noise_seed: int = 0
+
+    def __post_init__(self) -> None:
+        o = "actuator"
+        for name in ("period", "lag_hz"):
+            v = getattr(self, name)
+            if v is not None and not (isinstance(v, (int, float)) and not isinstance(v, bool)
+                                      and math.isfinite(v) and v > 0):
+                _fail(o, name, v, "a finite number > 0 or None")
+        try:
+            std = np.asarray(self.noise_std, dtype=float)
+        except (TypeError, ValueError):
+            std = None
+        if std is None or std.shape != (4,):
+            _fail(o, "noise_std", self.noise_std, "4 numbers, one per state x1..x4")
+        if not np.all(np.isfinite(std) & (std >= 0)):
+            _fail(o, "noise_std", self.noise_std, "finite and >= 0")
+        object.__setattr__(self, "noise_std", tuple(float(v) for v in std))
+        if isinstance(self.noise_seed, bool) or not isinstance(
+                self.noise_seed, (int, np.integer)) or self.noise_seed < 0:
+            _fail(o, "noise_seed", self.noise_seed, "an integer >= 0")
+        # lag and noise act on the held command and the samples: they need a
+        # sampled controller (a short period approximates a continuous one)
+        if self.period is None:
+            if self.lag_hz is not None:
+                _fail(o, "lag_hz", self.lag_hz, "None unless actuator.period is set")
+            if any(self.noise_std):
+                _fail(o, "noise_std", self.noise_std,
+                      "zero unless actuator.period is set")
+
+    @property
+    def sampled(self) -> bool:
+        """True for a sampled-data controller (``period`` set)."""
+        return self.period is not None
+
+
 Road = RandomRoad | BumpRoad | SineRoad | FileRoad
 
 
@@ -600,7 +695,7 @@ class Scenario:
     name : str
         ``"random"``, ``"bump"``, ``"sine"`` or ``"file"`` for the paper's
         presets; free text otherwise.
-    plant, reference, controller, fac, road, disturbance
+    plant, reference, controller, fac, road, disturbance, actuator
         The parameter sets.
     x0 : tuple of 4 floats
         Plant initial state :math:`[z_s, \\dot z_s, z_u, \\dot z_u]`.
@@ -620,6 +715,7 @@ class Scenario:
     x0: tuple = (0.0, 0.0, 0.0, 0.0)
     y0: tuple = (0.0, 0.0)
     duration: float = 50.0
+    actuator: ActuatorParams = ActuatorParams()
 
     def __post_init__(self) -> None:
         o = "scenario"
@@ -819,3 +915,59 @@ def paper_scenario(name: str = "random", speed_kmh: float | None = None,
         raise ValueError(f"scenario = {name!r} is invalid: must be one of "
                          + ", ".join(repr(s) for s in SCENARIOS))
     return dataclasses.replace(base, **fields) if fields else base
+
+
+def plant_mismatch(scenario: Scenario, **relative: float) -> dict:
+    """Overrides that make the true plant differ from what the controllers assume.
+
+    The proposed controller uses only :math:`\\theta = 1/m_s`
+    (``controller.m_s_nominal``) and the FACs learn the suspension force, so a
+    mismatch is a change of the plant's parameters with the controller's
+    nominal mass kept where it was. With ``m_s_nominal = None`` the
+    controller follows ``plant.m_s``, and ``plant.m_s`` alone is no mismatch.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The nominal case.
+    **relative : float
+        Relative deviations of :class:`SuspensionParams` fields from their
+        nominal values, e.g. ``m_s=0.2`` (the car is 20 % heavier than the
+        controller believes) or ``k_s3=-0.5`` (half the cubic stiffness).
+
+    Returns
+    -------
+    dict
+        Dotted overrides for :meth:`Scenario.with_overrides`,
+        :func:`ppfctl.simulate` or a sweep's ``params``: the changed plant
+        fields and ``controller.m_s_nominal`` pinned to the nominal mass.
+        On the command line the same is ``--set plant.m_s=288 --set
+        controller.m_s_nominal=240``.
+
+    Raises
+    ------
+    ValueError
+        A key that is not a numeric plant field, or a deviation <= -1 of a
+        field that must stay positive (the message names it).
+
+    Examples
+    --------
+    >>> from ppfctl.params import paper_scenario, plant_mismatch
+    >>> plant_mismatch(paper_scenario("random"), m_s=0.2, k_s3=-0.5)
+    {'plant.m_s': 288.0, 'plant.k_s3': 1585200.0, 'controller.m_s_nominal': 240.0}
+    """
+    numeric = [f.name for f in dataclasses.fields(SuspensionParams)
+               if f.type == "float"]
+    out = {}
+    for name, rel in relative.items():
+        if name not in numeric:
+            raise ValueError(f"mismatch key {name!r} is invalid: must be one of "
+                             + ", ".join(numeric))
+        if not (isinstance(rel, (int, float)) and math.isfinite(rel)):
+            raise ValueError(f"mismatch {name} = {rel!r} is invalid: must be a finite "
+                             "relative deviation")
+        out[f"plant.{name}"] = getattr(scenario.plant, name) * (1.0 + rel)
+    nominal = scenario.controller.m_s_nominal
+    out["controller.m_s_nominal"] = scenario.plant.m_s if nominal is None else nominal
+    scenario.with_overrides(out)  # a field's own rule (e.g. m_s > 0) is checked here
+    return out

@@ -167,15 +167,17 @@ _PPF_CONTROLLERS = ("proposed", "fac-ppf")
 _DENSE = ("dopri5",)
 
 
-def _grid(scn: Scenario, output_dt: float, dense: bool, params: dict):
+def _grid(scn: Scenario, output_dt: float, dense: bool, params: dict,
+          extra_breaks: np.ndarray | None = None):
     """Output instants, integration stops and the held noise value on each interval.
 
     `params` is the run's :func:`~ppfctl.closedloop.loop_params` (the noise
     samples come from it, so they are drawn once per run).
 
     The stops are the input discontinuities (hold instants of the random road,
-    the end of the bump, the samples of a file road) and, unless `dense`, the
-    output instants as well.
+    the end of the bump, the samples of a file road, and `extra_breaks`: the
+    instants of a sampled controller) and, unless `dense`, the output instants
+    as well.
     """
     T = scn.duration
     n = int(math.floor(T / output_dt + 1e-9))
@@ -191,6 +193,8 @@ def _grid(scn: Scenario, output_dt: float, dense: bool, params: dict):
         breaks = np.array([road.length / road.speed])
     elif isinstance(road, FileRoad):
         breaks = road.t
+    if extra_breaks is not None:
+        breaks = np.concatenate((breaks, extra_breaks))
     breaks = breaks[(breaks > 0) & (breaks < T)]
     base = t_out if not dense else np.array([0.0, T])
     stops = np.sort(np.concatenate((base, breaks)))
@@ -324,6 +328,10 @@ def simulate(scenario: Scenario | str = "random", controller: str = "proposed", 
 
     Notes
     -----
+    A scenario with a sampled controller (``actuator.period``, see
+    :class:`~ppfctl.params.ActuatorParams`) runs sample by sample in
+    :func:`ppfctl.sampled.simulate_sampled`, with the same arguments.
+
     A normalised error leaving its funnel makes the log barrier of eq. (12)
     singular. The run then stops at the last accepted step and reports the
     signal and time (``funnel_breach``); with
@@ -341,6 +349,12 @@ def simulate(scenario: Scenario | str = "random", controller: str = "proposed", 
     _validate(controller, engine, method, rtol, atol, output_dt, h, h_max, max_steps)
     scn = resolve_scenario(scenario, speed_kmh=speed_kmh, duration=duration, seed=seed,
                            x0=x0, disturbance=disturbance, overrides=overrides)
+    if scn.actuator.sampled:
+        from .sampled import simulate_sampled  # it builds on this module
+
+        return simulate_sampled(scn, controller, engine=engine, method=method, rtol=rtol,
+                                atol=atol, output_dt=output_dt, h=h, h_max=h_max,
+                                max_steps=max_steps)
     if method == "auto":
         # the PPF loops are stiff near their funnel walls; passive and FAC are not
         method = "radau" if controller in _PPF_CONTROLLERS else "dopri5"

@@ -1,0 +1,389 @@
+"""Sampled-data controllers: zero-order hold, first-order actuator lag, sensor noise.
+
+The paper's controllers are continuous in time. A real one samples the states
+every T seconds, computes a command and holds it; a real actuator follows the
+command with a lag and saturates. :class:`~ppfctl.params.ActuatorParams`
+describes such a realisation; :func:`ppfctl.simulate` runs a scenario with
+``actuator.period`` set through :func:`simulate_sampled`.
+
+A sampled run is a loop over the sample intervals :math:`[t_k, t_{k+1})`:
+
+1. the states are read at :math:`t_k`, with sensor noise on :math:`x_1..x_4`
+   (``actuator.noise_std``, one seeded draw per sample);
+2. the funnels are checked on what the controller reads: a breach stops the
+   run (or is clipped, ``controller.on_breach``), as in the continuous engine;
+3. the controller's own kernel (:func:`~ppfctl.controllers.proposed_law`,
+   :func:`~ppfctl.controllers.fac_law`; passive: 0) computes :math:`u_k`,
+   saturated at ``controller.u_max``;
+4. the plant, reference and road are integrated over the interval by the
+   default engine's :func:`~ppfctl.integrators.integrate` with the controller
+   kind ``"held"``, whose force is :func:`~ppfctl.controllers.held_force`:
+   :math:`u_k`, or the exact lag response
+   :math:`F(t) = u_k + (F_k - u_k)e^{-2\\pi f_a(t - t_k)}`;
+5. the FAC's weights take one step of their adaptive law with the sampled
+   regressors, :math:`\\hat w_{k+1} = \\hat w_k + T\\dot{\\hat w}_k`, as a
+   digital controller runs it (for :math:`\\sigma = 0`, the default, this is
+   the adaptive law integrated exactly with regressors held over the
+   interval).
+
+The reference model stays continuous: it is a sub-hertz filter of the unsprung
+acceleration, inside the controller, and exact.
+
+The results have the continuous run's outputs and states: ``u`` is the
+applied force; the controller's other outputs (``xi1``, ``e1``, ...) are the
+values it computed at the last sample, held; the FAC's weights are its
+discrete states.
+
+``engine="control"`` runs the same loop with python-control: each interval is
+a :func:`control.input_output_response` of :func:`held_loop`, whose controller
+block is the held command (:func:`~ppfctl.controllers.held_block`) with the
+interval's parameters. It is slow (tens of milliseconds per sample) and meant
+for cross-checks on short horizons.
+"""
+from __future__ import annotations
+
+import math
+import time
+from typing import Callable
+
+import control
+import numpy as np
+
+from . import integrators as _ig
+from .closedloop import _interconnect, loop_params, output_labels, state_labels
+from .controllers import (H_F0, H_T0, H_U, fac_law, fac_nstates, fac_update_into,
+                          held_block, held_force, held_params, pack_held, proposed_law,
+                          unpack_held)
+from .params import ActuatorParams, RandomRoad, Scenario
+from .simulate import _DENSE, SimulationResult, _grid, _packed, _stop_report, _validate
+
+__all__ = ["sample_instants", "held_loop", "simulate_sampled"]
+
+# an instant within this fraction of the horizon of another is the same instant
+_TOL = 1e-11
+
+
+def sample_instants(actuator: ActuatorParams, duration: float,
+                    output_dt: float) -> np.ndarray:
+    """The sampling instants :math:`t_0 = 0, t_1, ...` and the horizon as last entry.
+
+    Parameters
+    ----------
+    actuator : ActuatorParams
+        With ``period`` set.
+    duration, output_dt : float
+        Horizon and output step of the run [s].
+
+    Returns
+    -------
+    ndarray
+        ``[0, T, 2T, ..., duration]``; the last interval is shorter when the
+        duration is not a multiple of the period.
+
+    Raises
+    ------
+    ValueError
+        A period longer than the duration, or one that is neither an integer
+        multiple nor an integer fraction of `output_dt` (then some output
+        instants would fall at arbitrary phases of the hold, and the held
+        outputs would alias).
+
+    Examples
+    --------
+    >>> from ppfctl.params import ActuatorParams
+    >>> from ppfctl.sampled import sample_instants
+    >>> sample_instants(ActuatorParams(period=2e-3), 0.005, 1e-3)
+    array([0.   , 0.002, 0.004, 0.005])
+    """
+    period = actuator.period
+    if period is None:
+        raise ValueError("actuator.period = None is invalid for a sampled run: must be "
+                         "a finite number > 0")
+    if period > duration * (1 + 1e-12):
+        raise ValueError(f"actuator.period = {period!r} is invalid: must be <= duration "
+                         f"= {duration!r}")
+    ratio = period / output_dt if period >= output_dt else output_dt / period
+    if abs(ratio - round(ratio)) > 1e-9 * ratio:
+        raise ValueError(f"actuator.period = {period!r} is invalid: must be an integer "
+                         f"multiple or an integer fraction of output_dt = {output_dt!r} "
+                         f"(ratio {ratio:.6g})")
+    n = int(math.ceil(duration / period - 1e-9))
+    ts = np.arange(n + 1) * period
+    ts[-1] = duration
+    return ts
+
+
+def held_loop(scenario: Scenario, name: str = "sampled_loop") -> control.InterconnectedSystem:
+    """The closed loop of :func:`ppfctl.closed_loop` with the held-command block.
+
+    Its controller block is :func:`~ppfctl.controllers.held_block`, a function
+    of time whose parameters (``controller.t0``, ``controller.u_cmd``,
+    ``controller.f0``, ``controller.lag_rate``) a sampled run sets per
+    interval; its outputs and states are those of the passive loop.
+
+    Examples
+    --------
+    >>> from ppfctl.params import paper_scenario
+    >>> from ppfctl.sampled import held_loop
+    >>> sys = held_loop(paper_scenario("random"))
+    >>> sys.nstates, sys.output_labels[14]
+    (7, 'u')
+    """
+    return _interconnect(held_block(), "passive", scenario, name)
+
+
+def _interval_slices(t_out: np.ndarray, ts: np.ndarray, T: float) -> np.ndarray:
+    """Index ``j[k]`` of the first output instant at or after ``ts[k]``; the
+    outputs of interval k are ``t_out[j[k]:j[k+1]]`` (the last one takes T)."""
+    j = np.searchsorted(t_out, ts - _TOL * max(1.0, T))
+    j[-1] = t_out.size
+    return j
+
+
+def _default_stepper(scn, params, method, rtol, atol, h, h_max, max_steps,
+                     output_dt, ts):
+    """Interval integrator of the default engine: ``step(k, X, pc_held)``.
+
+    Returns the output instants and the stepper; ``step`` returns
+    ``(T, Y, XS, X_end, status, t_event, counters)`` for the outputs of
+    interval k, its end state and the integrator's status.
+    """
+    t_out, stops, seg = _grid(scn, output_dt, method in _DENSE, params,
+                              extra_breaks=ts[1:-1])
+    _, pp, pr, _, pw, pd = _packed("passive", scn, params)
+    kinds = np.array([_ig.ROAD_KINDS[scn.road.kind], _ig.CONTROLLER_KINDS["held"]],
+                     dtype=np.int64)
+    T_end = scn.duration
+    si = np.searchsorted(stops, ts - _TOL * max(1.0, T_end))
+    jo = _interval_slices(t_out, ts, T_end)
+    nout = len(output_labels("passive", scn))
+    mcode = _ig.METHODS[method]
+    # a held loop is smooth on an interval: try it in one step first
+    h_period = float(ts[1] - ts[0])
+    hmax = math.inf if h_max is None else float(h_max)
+    used = [0]
+
+    def step(k, X, pc):
+        s = stops[si[k]:si[k + 1] + 1]
+        om = seg[si[k]:si[k + 1] + 1]
+        to = t_out[jo[k]:jo[k + 1]]
+        # the interval's end is recorded too, for its state (then dropped)
+        t_rec = np.append(to, s[-1])
+        h0 = h if h is not None else min(h_period, hmax)
+        T, Y, XS, status, t_event, _, _, _, _, counters = _ig.integrate(
+            mcode, s, om, t_rec, X, float(rtol), float(atol), float(h0), hmax,
+            int(max(1, max_steps - used[0])), False, kinds, pp, pr, pc, pw, pd, nout)
+        used[0] += int(counters[0] + counters[1])
+        if status == _ig.OK:
+            return T[:-1], Y[:, :-1], XS[:, :-1], XS[:, -1].copy(), status, t_event, counters
+        return T, Y, XS, None, status, t_event, counters
+
+    return t_out, step
+
+
+def _control_stepper(scn, rtol, atol, h_max, output_dt, ts):
+    """Interval integrator of python-control (see :func:`_default_stepper`)."""
+    sys = held_loop(scn)
+    T_end = scn.duration
+    n = int(math.floor(T_end / output_dt + 1e-9))
+    t_out = np.arange(n + 1) * output_dt
+    if T_end - t_out[-1] > 1e-12 * max(1.0, T_end):
+        t_out = np.append(t_out, T_end)
+    jo = _interval_slices(t_out, ts, T_end)
+    kw = {"rtol": rtol, "atol": atol}
+    if h_max is not None:
+        kw["max_step"] = h_max
+    elif isinstance(scn.road, RandomRoad):
+        kw["max_step"] = scn.road.hold_time  # do not step over a whole held sample
+    tol = _TOL * max(1.0, T_end)
+
+    def step(k, X, pc):
+        to = t_out[jo[k]:jo[k + 1]]
+        t0, t1 = float(ts[k]), float(ts[k + 1])
+        # the response starts at t_k and ends at t_{k+1}; output instants on
+        # them are the same instants
+        first = 1 if not to.size or to[0] > t0 + tol else 0
+        last = 1 if not to.size or to[-1] < t1 - tol else 0
+        tt = np.concatenate(([t0] * first, to, [t1] * last))
+        tt[0], tt[-1] = t0, t1
+        resp = control.input_output_response(
+            sys, tt, 0.0, X, params=unpack_held(pc), solve_ivp_method="RK45", solve_ivp_kwargs=kw, return_x=True)
+        keep = slice(first, tt.size - last)
+        Y = np.atleast_2d(resp.outputs)
+        XS = np.atleast_2d(resp.states)
+        if not resp.success or not np.all(np.isfinite(XS)):
+            return (np.zeros(0), Y[:, :0], XS[:, :0], None, _ig.NONFINITE, t0,
+                    np.zeros(3, dtype=np.int64))
+        return (np.asarray(resp.time)[keep], Y[:, keep], XS[:, keep], XS[:, -1].copy(),
+                _ig.OK, math.nan, np.zeros(3, dtype=np.int64))
+
+    return t_out, step
+
+
+def _controller_kernel(controller: str, scn: Scenario, pc: np.ndarray
+                       ) -> tuple[int, Callable]:
+    """The number of controller outputs and ``law(t, measured, w, dw)``.
+
+    ``law`` returns the controller's outputs (``u`` first, in the order of its
+    block's outputs) at one sample and, for the FACs, writes the weights' rate
+    into ``dw``.
+    """
+    if controller == "proposed":
+        return 12, lambda t, m, w, dw: proposed_law(t, m, pc)
+    if controller in ("fac", "fac-ppf"):
+        n_out = 5 if controller == "fac-ppf" else 4
+        phi = np.empty(fac_nstates(scn.fac.n_sets))
+
+        def fac(t, m, w, dw):
+            fac_update_into(dw, t, w, m, pc, phi)
+            return fac_law(t, m, w, pc, phi)[:n_out]
+        return n_out, fac
+    return 1, lambda t, m, w, dw: (0.0,)
+
+
+def simulate_sampled(scn: Scenario, controller: str = "proposed", *,
+                     engine: str = "default", method: str = "auto", rtol: float = 1e-6,
+                     atol: float = 1e-9, output_dt: float = 1e-3, h: float | None = None,
+                     h_max: float | None = None, max_steps: int = 50_000_000
+                     ) -> SimulationResult:
+    """Simulate a scenario whose controller is sampled (``scn.actuator.period`` set).
+
+    :func:`ppfctl.simulate` calls it for such a scenario; the arguments are
+    its own.
+
+    Parameters
+    ----------
+    scn : Scenario
+        With ``actuator.period`` set (:class:`~ppfctl.params.ActuatorParams`).
+    controller : {"proposed", "passive", "fac", "fac-ppf"}
+        The controller whose kernel is evaluated at each sample.
+    engine : {"default", "control"}
+        Integrator of the sample intervals: the compiled
+        :func:`~ppfctl.integrators.integrate`, or python-control's
+        :func:`~control.input_output_response` of :func:`held_loop` (slow:
+        short horizons, cross-checks).
+    method : {"auto", "radau", "ros23", "dopri5", "rk4", "euler"}
+        Method of the default engine; ``"auto"`` is ``"dopri5"``: between
+        samples the loop is the car under a known force, not stiff.
+    rtol, atol, output_dt, h, h_max, max_steps
+        As :func:`ppfctl.simulate` (``h``: first step on each interval,
+        default the period; ``max_steps``: over the whole run).
+
+    Returns
+    -------
+    SimulationResult
+        With the continuous run's labels; ``u`` is the applied force.
+        ``stats["samples"]`` counts the controller's samples.
+
+    Raises
+    ------
+    ValueError
+        Invalid arguments, or a period that does not fit the output grid
+        (:func:`sample_instants`).
+
+    Examples
+    --------
+    >>> import ppfctl
+    >>> r = ppfctl.simulate("random", "passive", duration=0.1,
+    ...                     overrides={"actuator.period": 1e-3})
+    >>> r.completed, r.stats["samples"], r["u"].max()
+    (True, 100, np.float64(0.0))
+    """
+    _validate(controller, engine, method, rtol, atol, output_dt, h, h_max, max_steps)
+    act = scn.actuator
+    ts = sample_instants(act, scn.duration, output_dt)
+    if method == "auto":
+        method = "dopri5"
+    params = loop_params(controller, scn)
+    kinds_c, _, _, pc, _, _ = _packed(controller, scn, params)
+    if engine == "control":
+        t_out, step = _control_stepper(scn, rtol, atol, h_max, output_dt, ts)
+        method = "RK45"
+    else:
+        t_out, step = _default_stepper(scn, params, method, rtol, atol, h,
+                                       h_max, max_steps, output_dt, ts)
+    n_out, law = _controller_kernel(controller, scn, pc)
+    nw = fac_nstates(scn.fac.n_sets) if controller in ("fac", "fac-ppf") else 0
+    w = np.zeros(nw)  # no prior knowledge of the nonlinearity, as continuous
+    dw = np.zeros(nw)
+    n_samples = ts.size - 1
+    std = np.array(act.noise_std)
+    noise = np.zeros((n_samples, 4))
+    if np.any(std > 0):
+        # one row per sample, drawn in order: a longer run extends the sequence
+        noise = np.random.default_rng(act.noise_seed).standard_normal((n_samples, 4)) * std
+    random_road = isinstance(scn.road, RandomRoad)
+    X = np.array(scn.x0 + scn.y0 + ((0.0,) if random_road else ()))
+    clip = controller in ("proposed", "fac-ppf") and scn.controller.on_breach == "clip"
+    held = pack_held(held_params(lag_hz=act.lag_hz))  # the actuator starts at rest
+    measured = np.empty(6)
+    parts_t, parts_y, parts_c, parts_x, parts_w = [], [], [], [], []
+    worst, breach, status, t_event = 0.0, None, _ig.OK, math.nan
+    step_index = 0
+    counters = np.zeros(3, dtype=np.int64)
+    X_last = None
+    n_done = 0
+    t0 = time.perf_counter()
+    for k in range(n_samples):
+        t = float(ts[k])
+        measured[:4] = X[:4] + noise[k]
+        measured[4:] = X[4:6]
+        r, idx = _ig.funnel_ratio(t, measured, kinds_c, pc)
+        worst = max(worst, float(r))
+        if r >= 1.0 and breach is None:
+            breach = {"signal": f"xi{idx}", "time": t}
+            if not clip:
+                status, t_event, step_index = _ig.BREACH, t, idx
+                break
+        c = law(t, measured, w, dw)
+        if not math.isfinite(c[0]):
+            status, t_event = _ig.NONFINITE, t
+            break
+        held[H_T0], held[H_F0] = t, held_force(t, held)  # F is continuous at t_k
+        held[H_U] = c[0]
+        n_done += 1
+        T, Y, XS, X_end, status, t_event, cnt = step(k, X, held)
+        counters += cnt
+        if T.size:
+            parts_t.append(T)
+            parts_y.append(Y)
+            parts_c.append(np.repeat(np.asarray(c[1:], dtype=float)[:, None], T.size, 1))
+            parts_x.append(XS)
+            parts_w.append(np.repeat(w[:, None], T.size, 1))
+            X_last = XS[:, -1]
+        if status != _ig.OK:
+            break
+        w += float(ts[k + 1] - t) * dw
+        X = X_end
+    wall = time.perf_counter() - t0
+    labels = output_labels(controller, scn)
+    slabels = state_labels(controller, scn)
+    nh = len(output_labels("passive", scn))
+    if parts_t:
+        Th = np.concatenate(parts_t)
+        Yh = np.hstack(parts_y)
+        Xh = np.hstack(parts_x)
+        Y = np.vstack((Yh[:15], np.hstack(parts_c), Yh[15:]))
+        XS = np.vstack((Xh[:6], np.hstack(parts_w), Xh[6:]))
+    else:  # nothing simulated: the first sample is already outside a funnel
+        Th, Y, XS = np.zeros(0), np.zeros((nh + n_out - 1, 0)), np.zeros((len(slabels), 0))
+    if status == _ig.OK:
+        completed, message = True, "reached the end of the horizon"
+    else:
+        completed, message, report = _stop_report(status, t_event, step_index, worst, scn,
+                                                  X_last, False)
+        if status == _ig.BREACH:
+            message += " (at a sample, on the measured states)"
+            breach = report
+        elif report is not None:
+            breach = report
+    if clip and breach is not None:
+        message += (f"; {breach['signal']} breached its funnel at the sample t = "
+                    f"{breach['time']:.6g} s and was clipped")
+    stats = {"accepted_steps": int(counters[0]), "rejected_steps": int(counters[1]),
+             "rhs_evaluations": int(counters[2]), "samples": n_done}
+    return SimulationResult(Th, Y, XS, output_labels=labels, state_labels=slabels,
+                            scenario=scn, controller=controller, engine=engine,
+                            method=method, completed=completed, message=message,
+                            funnel_breach=breach, clipped=bool(clip and breach),
+                            worst_funnel_ratio=worst, wall_time_s=wall, stats=stats)
