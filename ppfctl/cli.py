@@ -1,4 +1,5 @@
-"""Command-line interface: ``ppfctl simulate``, ``sweep``, ``prove``, ``verify`` and ``reproduce``.
+"""Command-line interface: ``ppfctl simulate``, ``sweep``, ``prove``, ``verify``,
+``reproduce`` and ``degrade``.
 
 Every invalid value is reported on one line naming the flag or parameter and
 the rule, with exit status 2, before anything is simulated or written.
@@ -173,6 +174,17 @@ def build_parser() -> argparse.ArgumentParser:
                    help="horizon of every run (default: the paper's)")
     r.add_argument("--docs", metavar="DIR",
                    help="also write DIR/reproducibility.md and its figures (the docs page)")
+
+    d = sub.add_parser("degrade", help="how the controllers degrade when sampled, with "
+                       "actuator lag, saturation, sensor noise and plant mismatch")
+    d.add_argument("--duration", type=_positive_float("--duration"), default=50.0,
+                   metavar="S", help="horizon of every run (default 50 s, Sec. 4.1)")
+    d.add_argument("--speed", type=_positive_float("--speed"), default=100.0, metavar="KMH")
+    d.add_argument("--seed", type=_seed, default=0, metavar="N", help="random-road seed")
+    d.add_argument("--workers", type=int, metavar="N",
+                   help="local worker processes (default: all cores)")
+    d.add_argument("--figure", metavar="PNG", help="also draw the sampling-rate figure")
+    d.add_argument("--json", action="store_true", help="print the rows as JSON")
     return p
 
 
@@ -380,13 +392,37 @@ def _cmd_reproduce(args) -> int:
     return 0
 
 
+def _cmd_degrade(args) -> int:
+    from tqdm import tqdm
+
+    from .degrade import CONDITIONS, degradation, format_degradation, plot_degradation, systems
+
+    if args.workers is not None and args.workers < 1:
+        raise UsageError(f"--workers = {args.workers} is invalid: must be >= 1")
+    if args.figure:
+        folder = os.path.dirname(os.path.abspath(args.figure))
+        if not os.path.isdir(folder) or not os.access(folder, os.W_OK):
+            raise UsageError(f"--figure = {args.figure!r} is invalid: its folder is not a "
+                             "writable folder")
+    bar = tqdm(total=len(systems()) * len(CONDITIONS), desc="degrade", unit="run",
+               file=sys.stderr, disable=args.json and not sys.stderr.isatty())
+    rows = degradation(duration=args.duration, speed_kmh=args.speed, seed=args.seed,
+                       workers=args.workers, on_result=lambda row: bar.update(1))
+    bar.close()
+    if args.figure:
+        plot_degradation(rows, args.figure)
+    print(json.dumps(rows) if args.json else format_degradation(rows))
+    return 0
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``ppfctl`` console script."""
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
         return {"simulate": _cmd_simulate, "sweep": _cmd_sweep, "prove": _cmd_prove,
-                "verify": _cmd_verify, "reproduce": _cmd_reproduce}[args.command](args)
+                "verify": _cmd_verify, "reproduce": _cmd_reproduce,
+                "degrade": _cmd_degrade}[args.command](args)
     except ValueError as exc:  # UsageError included
         msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         print(f"ppfctl: error: {msg}", file=sys.stderr)

@@ -158,9 +158,11 @@ def _default_stepper(scn, params, method, rtol, atol, h, h_max, max_steps,
     jo = _interval_slices(t_out, ts, T_end)
     nout = len(output_labels("passive", scn))
     mcode = _ig.METHODS[method]
-    # a held loop is smooth on an interval: try it in one step first
-    h_period = float(ts[1] - ts[0])
     hmax = math.inf if h_max is None else float(h_max)
+    # a held loop is smooth on an interval: try it in one step first, unless
+    # the lag's transient is shorter (an explicit step across it would miss it)
+    rate = 2.0 * math.pi * scn.actuator.lag_hz if scn.actuator.lag_hz else 0.0
+    h_first = min(float(ts[1] - ts[0]), hmax, 1.0 / rate if rate else math.inf)
     used = [0]
 
     def step(k, X, pc):
@@ -169,7 +171,7 @@ def _default_stepper(scn, params, method, rtol, atol, h, h_max, max_steps,
         to = t_out[jo[k]:jo[k + 1]]
         # the interval's end is recorded too, for its state (then dropped)
         t_rec = np.append(to, s[-1])
-        h0 = h if h is not None else min(h_period, hmax)
+        h0 = h if h is not None else h_first
         T, Y, XS, status, t_event, _, _, _, _, counters = _ig.integrate(
             mcode, s, om, t_rec, X, float(rtol), float(atol), float(h0), hmax,
             int(max(1, max_steps - used[0])), False, kinds, pp, pr, pc, pw, pd, nout)

@@ -236,7 +236,8 @@ def _default_workers() -> int:
 
 
 def run_batch(specs: Sequence[dict], workers: int | None = None, scheduler: Any = None,
-              on_result: Callable[[dict], None] | None = None) -> list[dict]:
+              on_result: Callable[[dict], None] | None = None,
+              runner: Callable[[dict], dict] = run_one) -> list[dict]:
     """Run `specs` (as from :meth:`SweepGrid.runs`) and return their rows.
 
     Parameters
@@ -250,6 +251,10 @@ def run_batch(specs: Sequence[dict], workers: int | None = None, scheduler: Any 
         that cluster, whose workers must have ppfctl installed.
     on_result : callable, optional
         Called with each row as soon as its run finishes (in completion order).
+    runner : callable
+        Turns one spec into its row (default :func:`run_one`); another one, a
+        module-level function so that workers can import it, runs other
+        experiments on the same pool (:func:`ppfctl.degrade.degradation`).
 
     Returns
     -------
@@ -270,7 +275,7 @@ def run_batch(specs: Sequence[dict], workers: int | None = None, scheduler: Any 
 
         client = scheduler if isinstance(scheduler, Client) else Client(scheduler)
         try:
-            futures = client.map(run_one, list(specs), pure=False)
+            futures = client.map(runner, list(specs), pure=False)
             for fut in dask_completed(futures):
                 take(fut.result())
         finally:
@@ -280,13 +285,13 @@ def run_batch(specs: Sequence[dict], workers: int | None = None, scheduler: Any 
     workers = _default_workers() if workers is None else int(workers)
     if workers <= 1:
         for spec in specs:
-            take(run_one(spec))
+            take(runner(spec))
         return rows
     import multiprocessing as mp
 
     ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else None
     with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
-        futures = [pool.submit(run_one, s) for s in specs]
+        futures = [pool.submit(runner, s) for s in specs]
         try:
             for fut in as_completed(futures):
                 take(fut.result())
