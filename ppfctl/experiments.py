@@ -322,7 +322,9 @@ def readings_table(readings=READINGS, duration: float | None = None,
             row = {"reading": name, "speed_kmh": v, "controller": "proposed"}
             row |= compare(paper, r.metrics["rms_acc"], _breach_reason(r))
             if r.completed and row["status"] != "match":
-                row["status"], row["reason"] = "unexplained", "completes, but differs"
+                # evidence against this reading: it runs, and gives other numbers
+                row["status"] = "explained"
+                row["reason"] = "completes, but the RMS differs: not the paper's reading"
             row |= _run_record(r)
             row.update(min_funnel_margin=1.0 - r.worst_funnel_ratio, max_real_eig=worst,
                        mode_hz=hz)
