@@ -124,7 +124,8 @@ def test_fac_ppf_block_and_breach():
 
     sys = closed_loop("fac-ppf", "random")
     assert "xi1" in sys.output_labels and "s2" in sys.output_labels
-    r = ppfctl.simulate("random", "fac-ppf", duration=0.5)
+    low_gains = {"fac.lambda1": 10.0, "fac.lambda2": 10.0, "fac.gamma": 1.0}
+    r = ppfctl.simulate("random", "fac-ppf", duration=0.5, overrides=low_gains)
     assert not r.completed and r.funnel_breach["signal"] == "xi1"
     assert np.all(np.isfinite(r.outputs))
     assert np.max(np.abs(r["xi1"])) < 1.0
