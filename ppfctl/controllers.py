@@ -207,8 +207,8 @@ def proposed_block(params: ControllerParams | None = None, theta: float = 1 / 24
     --------
     >>> from ppfctl.controllers import proposed_block
     >>> c = proposed_block()
-    >>> c.output(0.0, [], [0, 0, 0, 0, 0, 0])[0]      # zero error, zero force
-    np.float64(0.0)
+    >>> abs(float(c.output(0.0, [], [0, 0, 0, 0, 0, 0])[0]))   # zero error, zero force
+    0.0
     """
     params = ControllerParams() if params is None else params
 

@@ -124,7 +124,7 @@ def rhs_into(dX, t, X, omega, kinds, pp, pr, pc, pw, pd):
 
 @jit
 def rhs(t, X, omega, kinds, pp, pr, pc, pw, pd):
-    """Closed-loop state derivative as a new array (see :func:`rhs_into`)."""
+    """Closed-loop state derivative as a new array (see ``rhs_into``)."""
     dX = np.empty(X.size)
     rhs_into(dX, t, X, omega, kinds, pp, pr, pc, pw, pd)
     return dX
@@ -590,7 +590,7 @@ def integrate(method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_max,
         First instant a funnel was breached and its step (NaN, 0 if never);
         with ``clip`` the run goes on after it.
     worst_ratio : float
-        Largest |xi_i| / delta_i seen at accepted steps.
+        Largest :math:`|\\xi_i|/\\delta_i` seen at accepted steps.
     counters : ndarray
         ``[accepted, rejected, rhs evaluations]``.
     """

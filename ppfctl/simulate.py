@@ -129,7 +129,7 @@ def resolve_scenario(scenario: Scenario | str = "random", *,
                      speed_kmh: float | None = None, duration: float | None = None,
                      seed: int | None = None, x0=None, disturbance: bool | None = None,
                      overrides: Mapping[str, Any] | None = None) -> Scenario:
-    """A :class:`Scenario` from a name or object plus the common overrides.
+    """A :class:`~ppfctl.params.Scenario` from a name or object plus the common overrides.
 
     Explicit arguments are applied first, then `overrides` (dotted keys).
     """
