@@ -115,6 +115,7 @@ _INTERSPHINX_SITES = {
     "sympy": "https://docs.sympy.org/latest",
     "matplotlib": "https://matplotlib.org/stable",
     "control": "https://python-control.readthedocs.io/en/latest",
+    "distributed": "https://distributed.dask.org/en/stable",
 }
 _mode = os.environ.get("PPFCTL_INTERSPHINX", "local").strip().lower()
 if _mode not in ("local", "online", "off"):
@@ -135,6 +136,7 @@ _EXTERNAL = {
     "control": [r"control(\..*)?"],
     "numpy": [r"numpy(\..*)?", r"np\..*", r"ndarray", r"array_like"],
     "scipy": [r"scipy(\..*)?"],
+    "distributed": [r"distributed(\..*)?", r"dask(\..*)?"],
     "sympy": [r"sympy(\..*)?", r"sp\..*"],
     "matplotlib": [r"matplotlib(\..*)?", r"mpl\..*", r"plt\..*"],
     "python": [r"(int|float|str|bool|dict|list|tuple|set|bytes|object|type|None|"
