@@ -10,6 +10,7 @@ Options: ``:command: NAME`` renders one subcommand only.
 from __future__ import annotations
 
 import argparse
+import re
 
 from docutils import nodes
 from docutils.parsers.rst import directives
@@ -32,24 +33,21 @@ def _usage(parser: argparse.ArgumentParser) -> str:
 
 
 def _rst_escape(text: str) -> str:
-    return text.replace("\\", "\\\\").replace("*", "\\*").replace("`", "\\`") \
+    """Help text as reST: markup characters escaped, flags as literals."""
+    text = text.replace("\\", "\\\\").replace("*", "\\*").replace("`", "\\`") \
         .replace("|", "\\|")
+    # ``--speed`` stays two hyphens (no smart dash) and reads as a flag
+    return re.sub(r"(?<![\w-])(--?[A-Za-z][\w-]*)", r"``\1``", text)
 
 
-def _argument_lines(action: argparse.Action) -> list[str]:
-    if action.option_strings:
-        meta = ""
-        if action.nargs != 0:
-            meta = action.metavar or action.dest.upper()
-            if isinstance(meta, tuple):
-                meta = " ".join(meta)
-        name = ", ".join(action.option_strings) + (f" {meta}" if meta else "")
-    else:
-        name = action.metavar or action.dest
+def _argument_lines(parser: argparse.ArgumentParser, action: argparse.Action) -> list[str]:
+    fmt = parser._get_formatter()
+    # as ``--help`` writes it: "--road {random,bump,sine,file}", "--speed KMH"
+    name = fmt._format_action_invocation(action)
     lines = [f"``{name}``"]
     body = []
     if action.help and action.help is not argparse.SUPPRESS:
-        body.append(_rst_escape(action.help.replace("%%", "%")))
+        body.append(_rst_escape(fmt._expand_help(action)))
     if action.choices and not isinstance(action, argparse._SubParsersAction):
         body.append("Choices: " + ", ".join(f"``{c}``" for c in action.choices) + ".")
     if action.required:
@@ -74,7 +72,7 @@ def _parser_lines(parser: argparse.ArgumentParser, title: str, char: str,
             if not isinstance(a, (argparse._HelpAction, argparse._SubParsersAction))]
     if args:
         for a in args:
-            lines += _argument_lines(a)
+            lines += _argument_lines(parser, a)
         lines.append("")
     return lines
 
