@@ -17,10 +17,10 @@ import numpy as np
 
 import ppfctl
 from ppfctl.controllers import CONTROLLER_INPUTS, proposed_block
-from ppfctl.params import BumpRoad, ControllerParams, Disturbance, SuspensionParams
+from ppfctl.params import BumpRoad, ControllerParams, SuspensionParams
 from ppfctl.plant import plant_block
 from ppfctl.reference import reference_block
-from ppfctl.roads import disturbance_block, road_blocks
+from ppfctl.roads import road_blocks
 
 # %%
 # The blocks
@@ -36,29 +36,25 @@ plant = plant_block(car)                    # eq. (1)-(3), (55): inputs u, zr, z
 reference = reference_block()               # eq. (6)-(8), Table 2: input a_base
 controller = proposed_block(ControllerParams(), theta=1 / car.m_s)   # eq. (13)-(18)
 roads = road_blocks(road, T)                # outputs zr, zr_dot
-no_disturbance = disturbance_block(Disturbance(enabled=False), car.m_s)   # output w
 print(plant)
 
 # %%
 # Wiring by signal name
 # ---------------------
 # The controller measures the plant states and the reference states; the
-# reference is driven by the unsprung-mass acceleration (eq. 6).
-connections = [
-    ["plant.u", "controller.u"],
-    ["plant.zr", "road.zr"],
-    ["plant.zr_dot", "road.zr_dot"],
-    ["plant.w", "disturbance.w"],
-    ["reference.a_base", "plant.zu_ddot"],
-]
+# reference is driven by the unsprung-mass acceleration (eq. 6). The plant's
+# disturbance input ``w`` is left unconnected, i.e. zero (add
+# :func:`ppfctl.roads.disturbance_block` and connect ``plant.w`` for Table 5's).
+connections = [["plant.u", "controller.u"], ["reference.a_base", "plant.zu_ddot"],
+               ["plant.zr", "road.zr"], ["plant.zr_dot", "road.zr_dot"]]
 connections += [[f"controller.{s}", f"{'reference' if s.startswith('y') else 'plant'}.{s}"]
                 for s in CONTROLLER_INPUTS]
 loop = control.interconnect(
-    [plant, reference, controller, *roads, no_disturbance],
+    [plant, reference, controller, *roads],
     connections=connections, inplist=[],
     outlist=["plant.zs_ddot", "plant.z1", "controller.u", "controller.xi3"],
     outputs=["zs_ddot", "z1", "u", "xi3"],
-    check_unused=False,          # most block outputs are not wired anywhere: fine
+    check_unused=False,          # unwired outputs (and the input w) are fine here
     name="my_car")
 print(loop.state_labels)
 
