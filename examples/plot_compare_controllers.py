@@ -56,7 +56,7 @@ axes[3].axhline(-1.0, ls=":", color="k")
 for ax in axes:
     ax.axvline(breach["time"], color="C3", lw=0.8, ls="--")
 axes[3].annotate(f"{breach['signal']} breach at {breach['time']:.2f} s",
-                 (breach["time"], 1.0), xytext=(-150, -25), textcoords="offset points",
+                 (breach["time"], 0.0), xytext=(8, 0), textcoords="offset points",
                  color="C3", fontsize=8)
 axes[0].set_ylabel("acc. [m/s²]")
 axes[1].set_ylabel("force $u$ [N]")
