@@ -67,6 +67,7 @@ extensions = [
     "cliref",          # docs/_ext/cliref.py: CLI reference from build_parser()
     "apipages",        # docs/_ext/apipages.py: one API page per public module
     "mdroles",         # docs/_ext/mdroles.py: :role:`x` in generated Markdown
+    "optionaltoc",     # docs/_ext/optionaltoc.py: toctree of pages other work adds
 ]
 
 source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
