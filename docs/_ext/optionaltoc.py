@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from docutils.statemachine import StringList
 from sphinx.directives.other import TocTree
-from sphinx.util.osutil import docname_join
+from sphinx.util import docname_join
 
 
 class OptionalTocTree(TocTree):
