@@ -37,7 +37,8 @@ LAGS_HZ = (100.0, 30.0, 10.0)
 BASE_HZ = 10_000
 #: Force limit of the saturation rows [N].
 U_MAX = 1500.0
-#: Sensor noise standard deviations on x1..x4: 0.1 mm and 1 mm/s.
+#: Sensor noise standard deviations on x1..x4: 0.1 mm and 1 mm/s (the noise
+#: rows also take a tenth of it).
 SENSOR_NOISE = (1e-4, 1e-3, 1e-4, 1e-3)
 #: Plant mismatch of its row (:func:`~ppfctl.params.plant_mismatch`): the car
 #: 20 % heavier than the controllers believe, the nonlinear spring and damper
@@ -54,11 +55,14 @@ CONDITIONS: tuple = (
        {"actuator.period": 1.0 / hz}, None) for hz in RATES_HZ),
     *((f"{_KHZ}, lag {lag:g} Hz", _BASE | {"actuator.lag_hz": lag}, None)
       for lag in LAGS_HZ),
-    ("continuous, |u| <= 1.5 kN", {"controller.u_max": U_MAX}, None),
-    (f"{_KHZ}, |u| <= 1.5 kN", _BASE | {"controller.u_max": U_MAX}, None),
-    (f"{_KHZ}, sensor noise", _BASE | {"actuator.noise_std": SENSOR_NOISE}, None),
+    (f"continuous, saturation {U_MAX / 1000:g} kN", {"controller.u_max": U_MAX}, None),
+    (f"{_KHZ}, saturation {U_MAX / 1000:g} kN", _BASE | {"controller.u_max": U_MAX}, None),
+    *((f"{_KHZ}, sensor noise {scale * SENSOR_NOISE[0] * 1e3:g} mm, "
+       f"{scale * SENSOR_NOISE[1] * 1e3:g} mm/s",
+       _BASE | {"actuator.noise_std": tuple(scale * v for v in SENSOR_NOISE)}, None)
+      for scale in (0.1, 1.0)),
     ("continuous, plant mismatch", {}, MISMATCH),
-    ("1 kHz, lag 30 Hz, 1.5 kN, noise, mismatch",
+    (f"1 kHz, lag 30 Hz, saturation {U_MAX / 1000:g} kN, noise, mismatch",
      {"actuator.period": 1e-3, "actuator.lag_hz": 30.0, "controller.u_max": U_MAX,
       "actuator.noise_std": SENSOR_NOISE}, MISMATCH),
 )
@@ -169,8 +173,9 @@ def format_degradation(rows: Sequence[dict]) -> str:
     """Markdown tables of :func:`degradation`, one per design.
 
     Columns: RMS sprung acceleration over the simulated span, how the run
-    ended, the smallest funnel margin (proposed controller), the largest
-    tyre-load ratio (eq. 4; > 1: the wheel leaves the road) and force.
+    ended, the smallest funnel margin :math:`1 - \\max|\\xi_i|/\\delta_i` of
+    the proposed controller ("breach" when a funnel was left), the largest
+    tyre-load ratio (eq. 4; > 1: the wheel would leave the road) and force.
     """
     out = []
     for name in dict.fromkeys(r["system"] for r in rows):
@@ -181,9 +186,10 @@ def format_degradation(rows: Sequence[dict]) -> str:
         for r in (r for r in rows if r["system"] == name):
             ends = "completes" if r["completed"] else f"{r['t_end']:.3g} s: {r['stop']}"
             margin = r["min_funnel_margin"]
+            breached = r["stop"].endswith("breach") or (margin is not None and margin <= 0)
             out.append(f"| {r['condition']} | {_fmt(r['rms_acc'])} | {ends} | "
-                       f"{'< 0' if margin is not None and margin < 0 else _fmt(margin, '.3f')}"
-                       f" | {_fmt(r['max_tyre_load_ratio'], '.3f')} | "
+                       f"{'breach' if breached else _fmt(margin, '.3f')} | "
+                       f"{_fmt(r['max_tyre_load_ratio'], '.3f')} | "
                        f"{_fmt(r['max_force'], '.4g')} |")
         out.append("")
     return "\n".join(out)

@@ -319,7 +319,12 @@ def simulate_sampled(scn: Scenario, controller: str = "proposed", *,
     clip = controller in ("proposed", "fac-ppf") and scn.controller.on_breach == "clip"
     held = pack_held(held_params(lag_hz=act.lag_hz))  # the actuator starts at rest
     measured = np.empty(6)
-    parts_t, parts_y, parts_c, parts_x, parts_w = [], [], [], [], []
+    parts_t, parts_y, parts_x = [], [], []
+    # per sample: the controller's other outputs and weights, held, and how
+    # many output instants they hold for (expanded once at the end)
+    held_c = np.zeros((n_samples, n_out - 1))
+    held_w = np.zeros((n_samples, nw))
+    n_rec = np.zeros(n_samples, dtype=np.int64)
     worst, breach, status, t_event = 0.0, None, _ig.OK, math.nan
     step_index = 0
     counters = np.zeros(3, dtype=np.int64)
@@ -349,9 +354,10 @@ def simulate_sampled(scn: Scenario, controller: str = "proposed", *,
         if T.size:
             parts_t.append(T)
             parts_y.append(Y)
-            parts_c.append(np.repeat(np.asarray(c[1:], dtype=float)[:, None], T.size, 1))
             parts_x.append(XS)
-            parts_w.append(np.repeat(w[:, None], T.size, 1))
+            held_c[k] = c[1:]
+            held_w[k] = w
+            n_rec[k] = T.size
             X_last = XS[:, -1]
         if status != _ig.OK:
             break
@@ -365,8 +371,8 @@ def simulate_sampled(scn: Scenario, controller: str = "proposed", *,
         Th = np.concatenate(parts_t)
         Yh = np.hstack(parts_y)
         Xh = np.hstack(parts_x)
-        Y = np.vstack((Yh[:15], np.hstack(parts_c), Yh[15:]))
-        XS = np.vstack((Xh[:6], np.hstack(parts_w), Xh[6:]))
+        Y = np.vstack((Yh[:15], np.repeat(held_c, n_rec, axis=0).T, Yh[15:]))
+        XS = np.vstack((Xh[:6], np.repeat(held_w, n_rec, axis=0).T, Xh[6:]))
     else:  # nothing simulated: the first sample is already outside a funnel
         Th, Y, XS = np.zeros(0), np.zeros((nh + n_out - 1, 0)), np.zeros((len(slabels), 0))
     if status == _ig.OK:
