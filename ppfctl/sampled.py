@@ -55,6 +55,8 @@ from .controllers import (H_F0, H_T0, H_U, fac_law, fac_nstates, fac_update_into
                           held_block, held_force, held_params, pack_held, proposed_law,
                           unpack_held)
 from .params import ActuatorParams, RandomRoad, Scenario
+from .plant import PLANT_STATES
+from .reference import REFERENCE_STATES
 from .simulate import _DENSE, SimulationResult, _grid, _packed, _stop_report, _validate
 
 __all__ = ["sample_instants", "held_loop", "simulate_sampled"]
@@ -269,7 +271,8 @@ def simulate_sampled(scn: Scenario, controller: str = "proposed", *,
         samples the loop is the car under a known force, not stiff.
     rtol, atol, output_dt, h, h_max, max_steps
         As :func:`ppfctl.simulate` (``h``: first step on each interval,
-        default the period; ``max_steps``: over the whole run).
+        default the period, or the lag's time constant if shorter;
+        ``max_steps``: over the whole run).
 
     Returns
     -------
@@ -366,15 +369,18 @@ def simulate_sampled(scn: Scenario, controller: str = "proposed", *,
     wall = time.perf_counter() - t0
     labels = output_labels(controller, scn)
     slabels = state_labels(controller, scn)
-    nh = len(output_labels("passive", scn))
     if parts_t:
+        # the held loop has the passive loop's signals: the controller's other
+        # outputs follow its "u", its weights the reference states
+        iu = output_labels("passive", scn).index("u") + 1
+        iw = len(PLANT_STATES) + len(REFERENCE_STATES)
         Th = np.concatenate(parts_t)
         Yh = np.hstack(parts_y)
         Xh = np.hstack(parts_x)
-        Y = np.vstack((Yh[:15], np.repeat(held_c, n_rec, axis=0).T, Yh[15:]))
-        XS = np.vstack((Xh[:6], np.repeat(held_w, n_rec, axis=0).T, Xh[6:]))
+        Y = np.vstack((Yh[:iu], np.repeat(held_c, n_rec, axis=0).T, Yh[iu:]))
+        XS = np.vstack((Xh[:iw], np.repeat(held_w, n_rec, axis=0).T, Xh[iw:]))
     else:  # nothing simulated: the first sample is already outside a funnel
-        Th, Y, XS = np.zeros(0), np.zeros((nh + n_out - 1, 0)), np.zeros((len(slabels), 0))
+        Th, Y, XS = np.zeros(0), np.zeros((len(labels), 0)), np.zeros((len(slabels), 0))
     if status == _ig.OK:
         completed, message = True, "reached the end of the horizon"
     else:
