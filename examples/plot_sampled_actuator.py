@@ -38,10 +38,10 @@ for label, r in runs.items():
 # %%
 # At 2 kHz the loop is lost within a few milliseconds: the force grows
 # fourfold every sample until the integration gives up (the run reports
-# where). At 5 kHz and 10 kHz the FAC keeps the car; over this first second
-# the held loops are even a little smoother, over the paper's 50 s the hold
-# costs 2 % (10 kHz) and 16 % (5 kHz) of RMS acceleration (``ppfctl
-# degrade``).
+# where). At 5 kHz and 10 kHz the FAC keeps the car. Over this first second
+# the held loops are even smoother than the continuous one (the hold delays
+# and damps its ripple); over the paper's 50 s the hold costs 2 %
+# (10 kHz) and 16 % (5 kHz) of RMS acceleration (``ppfctl degrade``).
 fig, axes = plt.subplots(2, 1, figsize=(7, 6))
 for label, r in runs.items():
     keep = r.time <= 0.03

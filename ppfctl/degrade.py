@@ -179,7 +179,7 @@ def format_degradation(rows: Sequence[dict]) -> str:
     """
     out = []
     for name in dict.fromkeys(r["system"] for r in rows):
-        out += [f"#### {name}", "",
+        out += [f"### {name}", "",
                 "| condition | RMS acc. [m/s²] | ends | min. funnel margin "
                 "| max. tyre-load ratio | max. \\|u\\| [N] |",
                 "|---|---:|---|---:|---:|---:|"]
