@@ -58,7 +58,26 @@ if JIT_ENABLED:
 
 
 def jit(func):
-    """Compile `func` in nopython mode with an on-disk cache, or return it."""
+    """Compile `func` in nopython mode with an on-disk cache, or return it.
+
+    Notes
+    -----
+    Two rules keep the engine's per-step functions cheap; numba 0.68 on the
+    project's machine was measured at 20-40 ns for each reference-count
+    update (an atomic operation on an array's memory record), against
+    ~1 ns for a floating-point operation:
+
+    * ``error_model="numpy"``: a division by zero gives inf/NaN as in NumPy
+      (the engine rejects non-finite steps) instead of raising
+      ``ZeroDivisionError``. A possible raise puts an exit path into every
+      function, and numba then keeps the reference counts of its array
+      arguments (a passive right-hand side: 234 -> ~60 ns).
+    * in a function called per step, no array is read for the last time
+      inside an ``if`` that rejoins (read parameters into locals first, or
+      return from every branch), no view is taken (``a[k]`` of a 2-D array,
+      ``a[:]``) and no array variable is rebound: each of these leaves
+      reference-count updates that numba cannot remove.
+    """
     if _numba is None:
         return func
-    return _numba.njit(cache=True, fastmath=False)(func)
+    return _numba.njit(cache=True, fastmath=False, error_model="numpy")(func)

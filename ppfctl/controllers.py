@@ -126,8 +126,9 @@ def proposed_law(t, u, p):
     e3 = u[1] - u2
     xi3, eps3 = _step(t, e3, p, 2)
     force = -p[C_K3] * eps3 / theta
-    if p[C_UMAX] > 0.0 and force == force:  # saturate; a NaN (breach) stays NaN
-        force = min(max(force, -p[C_UMAX]), p[C_UMAX])
+    u_max = p[C_UMAX]  # read before the branch (see ppfctl._jit)
+    if u_max > 0.0 and force == force:  # saturate; a NaN (breach) stays NaN
+        force = min(max(force, -u_max), u_max)
     return force, u1, u2, e1, e2, e3, xi1, xi2, xi3, eps1, eps2, eps3
 
 
@@ -160,30 +161,34 @@ def proposed_output(t, x, u, p):
 
 
 @jit
+def _wall_ratio(xi, dl, du):
+    """:math:`\\xi/\\delta_U` for positive and :math:`-\\xi/\\delta_L` for negative
+    :math:`\\xi` (a breach is >= 1); NaN (a step after a breached one) is inf."""
+    r = xi / du if xi >= 0 else -xi / dl
+    return math.inf if math.isnan(r) else r
+
+
+@jit
 def proposed_xi(t, u, p):
     """Unclipped ``(xi1, xi2, xi3)`` relative to their bounds, for breach checks.
 
-    Returns ``r_i = xi_i / delta_U`` for positive and ``xi_i / delta_L`` for
-    negative :math:`\\xi_i`, so that a breach is ``r_i >= 1``; a step after a
-    breached one is NaN.
+    Returns the tuple ``(r_1, r_2, r_3)`` with ``r_i = xi_i / delta_U`` for
+    positive and ``xi_i / delta_L`` for negative :math:`\\xi_i`, so that a
+    breach is ``r_i >= 1``; a step after a breached one is inf.
     """
     z1 = u[0] - u[2]
     z2 = u[1] - u[3]
-    r = np.empty(3)
+    exact = p[C_EXACT] != 0.0
     xi1, dl, du = _funnel_xi(t, z1 - u[4], p, 0)
-    r[0] = xi1 / du if xi1 >= 0 else -xi1 / dl
-    u1 = -p[C_K1] * transform(xi1, dl, du, p[C_EXACT] != 0.0)
+    r1 = _wall_ratio(xi1, dl, du)
+    u1 = -p[C_K1] * transform(xi1, dl, du, exact)
     xi2, dl, du = _funnel_xi(t, z2 - u[5] - u1, p, 1)
-    r[1] = xi2 / du if xi2 >= 0 else -xi2 / dl
-    u2 = -p[C_K2] * transform(xi2, dl, du, p[C_EXACT] != 0.0)
+    r2 = _wall_ratio(xi2, dl, du)
+    u2 = -p[C_K2] * transform(xi2, dl, du, exact)
     if p[C_U2_EQ16] != 0.0:
         u2 = u2 / p[C_THETA]
     xi3, dl, du = _funnel_xi(t, u[1] - u2, p, 2)
-    r[2] = xi3 / du if xi3 >= 0 else -xi3 / dl
-    for i in range(3):
-        if math.isnan(r[i]):
-            r[i] = math.inf
-    return r
+    return r1, r2, _wall_ratio(xi3, dl, du)
 
 
 def proposed_block(params: ControllerParams | None = None, theta: float = 1 / 240.0,

@@ -73,75 +73,80 @@ def _n_ctrl(X, road_kind):
 
 
 @jit
-def _fac_force(t, X, kinds, pc):
-    """The FAC's force (out of line: it allocates its basis vector)."""
-    nc = _n_ctrl(X, kinds[0])
-    phi = np.empty(nc)
-    return fac_law(t, X, X[6:6 + nc], pc, phi)[0]
+def _fac_force(t, X, road_kind, pc, work):
+    """The FAC's force; its basis vector goes to ``work``."""
+    nc = _n_ctrl(X, road_kind)
+    return fac_law(t, X, X[6:6 + nc], pc, work[:nc])[0]
 
 
 @jit
-def _fac_rates(dX, t, X, kinds, pc):
-    """The FAC's weight rates into ``dX`` (kept out of :func:`rhs_into`, whose
-    cost doubles when it holds an allocation, even on a branch not taken)."""
-    nc = _n_ctrl(X, kinds[0])
-    phi = np.empty(nc)
-    fac_update_into(dX[6:6 + nc], t, X[6:6 + nc], X, pc, phi)
+def _force(t, X, road_kind, ctrl_kind, pc, work):
+    """The controller's force (passive: 0)."""
+    if ctrl_kind == 1:
+        return proposed_law(t, X, pc)[0]
+    if ctrl_kind == 2:
+        return _fac_force(t, X, road_kind, pc, work)
+    return 0.0
 
 
 @jit
-def rhs_into(dX, t, X, omega, kinds, pp, pr, pc, pw, pd):
+def _controller_rates(dX, t, X, road_kind, ctrl_kind, pc, work):
+    """The FAC's weight rates into ``dX``; the other controllers have no states."""
+    if ctrl_kind != 2:
+        return
+    nc = _n_ctrl(X, road_kind)
+    fac_update_into(dX[6:6 + nc], t, X[6:6 + nc], X, pc, work[:nc])
+
+
+@jit
+def _base_acceleration(a_u, t, zr_dot, road_kind, pr, pw):
+    """The reference's base acceleration: the unsprung mass's (eq. 6, 8), or
+    the road's in the reading ``reference.base = "road"``."""
+    if pr[R_BASE] == 0.0:
+        return a_u
+    return road_acceleration(t, zr_dot, road_kind, pw)
+
+
+@jit
+def rhs_into(dX, t, X, omega, kinds, pp, pr, pc, pw, pd, work):
     """Closed-loop state derivative written into ``dX``; ``kinds = [road_kind, controller_kind]``.
 
     The signal flow of :func:`ppfctl.closed_loop`, through the blocks' own
-    kernels, without allocating intermediate arrays. The common cases (random
-    road, passive or proposed controller) call their kernels here; the others
-    go through :func:`_road`, :func:`_fac_force` and :func:`_fac_rates`,
-    because code that may allocate or raise (``np.interp``, ``np.empty``)
-    makes this function about twice as slow even on branches not taken.
+    kernels, without allocating: ``work`` (at least as long as ``X``) holds
+    the FAC's basis vector. Branches on the kinds sit in small helpers that
+    return from every branch, which keeps this function free of reference
+    counting (see :mod:`ppfctl._jit`).
     """
-    if kinds[0] == 0:
-        zr = X[X.size - 1]
-        zr_dot = random_road_rate(zr, omega, pw)
-    else:
-        zr, zr_dot = _road(t, X, omega, kinds[0], pw)
-    if kinds[1] == 1:
-        force = proposed_law(t, X, pc)[0]
-    elif kinds[1] == 2:
-        force = _fac_force(t, X, kinds, pc)
-    else:
-        force = 0.0
+    road_kind = kinds[0]
+    ctrl_kind = kinds[1]
+    zr, zr_dot = _road(t, X, omega, road_kind, pw)
+    force = _force(t, X, road_kind, ctrl_kind, pc, work)
     a_s, a_u = plant_accelerations(X, force, zr, zr_dot, disturbance(t, pd), pp)
+    if road_kind == 0:
+        dX[X.size - 1] = zr_dot
     dX[0] = X[1]
     dX[1] = a_s
     dX[2] = X[3]
     dX[3] = a_u
     dX[4] = X[5]
-    # the reference is driven by the unsprung acceleration (eq. 6, 8), or by the
-    # road's in the reading reference.base = "road"
-    a_base = a_u if pr[R_BASE] == 0.0 else road_acceleration(t, zr_dot, kinds[0], pw)
-    dX[5] = reference_acceleration(X[4], X[5], a_base, pr)
-    if kinds[1] == 2:
-        _fac_rates(dX, t, X, kinds, pc)
-    if kinds[0] == 0:
-        dX[X.size - 1] = zr_dot
+    dX[5] = reference_acceleration(
+        X[4], X[5], _base_acceleration(a_u, t, zr_dot, road_kind, pr, pw), pr)
+    _controller_rates(dX, t, X, road_kind, ctrl_kind, pc, work)
 
 
 @jit
 def rhs(t, X, omega, kinds, pp, pr, pc, pw, pd):
     """Closed-loop state derivative as a new array (see :func:`rhs_into`)."""
     dX = np.empty(X.size)
-    rhs_into(dX, t, X, omega, kinds, pp, pr, pc, pw, pd)
+    rhs_into(dX, t, X, omega, kinds, pp, pr, pc, pw, pd, np.empty(X.size))
     return dX
 
 
 @jit
-def _fac_outputs(y, k, t, X, kinds, pc):
-    """The FAC's outputs into ``y[k:]`` (out of line, as in :func:`_fac_rates`);
-    returns their number (4, or 5 with the PPF)."""
-    nc = _n_ctrl(X, kinds[0])
-    phi = np.empty(nc)
-    cf = fac_law(t, X, X[6:6 + nc], pc, phi)
+def _fac_outputs(y, k, t, X, road_kind, pc, work):
+    """The FAC's outputs into ``y[k:]``; returns their number (4, or 5 with the PPF)."""
+    nc = _n_ctrl(X, road_kind)
+    cf = fac_law(t, X, X[6:6 + nc], pc, work[:nc])
     n = 5 if pc[F_PPF_ON] != 0.0 else 4
     for j in range(n):
         y[k + j] = cf[j]
@@ -149,50 +154,72 @@ def _fac_outputs(y, k, t, X, kinds, pc):
 
 
 @jit
-def outputs_into(y, t, X, omega, kinds, pp, pr, pc, pw, pd):
+def _controller_outputs(y, t, X, road_kind, ctrl_kind, pc, work):
+    """The controller's outputs into ``y[14:]``; returns their number."""
+    if ctrl_kind == 1:
+        c = proposed_law(t, X, pc)
+        for j in range(12):
+            y[14 + j] = c[j]
+        return 12
+    if ctrl_kind == 2:
+        return _fac_outputs(y, 14, t, X, road_kind, pc, work)
+    y[14] = 0.0
+    return 1
+
+
+@jit
+def outputs_into(y, t, X, omega, kinds, pp, pr, pc, pw, pd, work):
     """Fill ``y`` with all closed-loop outputs, in the order of
     :func:`ppfctl.closedloop.output_labels`, from the blocks' kernels
     (the quantities of :func:`~ppfctl.plant.plant_output`,
-    :func:`~ppfctl.controllers.proposed_output` and the road blocks)."""
-    zr, zr_dot = _road(t, X, omega, kinds[0], pw)
+    :func:`~ppfctl.controllers.proposed_output` and the road blocks);
+    ``work`` as in :func:`rhs_into`."""
+    road_kind = kinds[0]
+    zr, zr_dot = _road(t, X, omega, road_kind, pw)
     w = disturbance(t, pd)
-    k = 14
-    if kinds[1] == 1:
-        c = proposed_law(t, X, pc)
-        for j in range(12):
-            y[k + j] = c[j]
-        k += 12
-    elif kinds[1] == 2:
-        k += _fac_outputs(y, k, t, X, kinds, pc)
-    else:
-        y[k] = 0.0
-        k += 1
+    k = 14 + _controller_outputs(y, t, X, road_kind, kinds[1], pc, work)
+    if road_kind == 0:
+        y[k + 3] = omega
     plant_output_into(y, X, y[14], zr, zr_dot, w, pp)
     y[12] = X[4]
     y[13] = X[5]
     y[k] = zr
     y[k + 1] = zr_dot
     y[k + 2] = w
-    if kinds[0] == 0:
-        y[k + 3] = omega
 
 
 @jit
 def outputs(t, X, omega, kinds, pp, pr, pc, pw, pd, nout):
     """All closed-loop outputs as a new array (see :func:`outputs_into`)."""
     y = np.empty(nout)
-    outputs_into(y, t, X, omega, kinds, pp, pr, pc, pw, pd)
+    outputs_into(y, t, X, omega, kinds, pp, pr, pc, pw, pd, np.empty(X.size))
     return y
 
 
 @jit
 def _fac_funnel_ratio(t, X, pc):
-    """:math:`|\\xi|/\\delta` of the FAC with PPF (unclipped: a breach is >= 1)."""
+    """``(|xi|/delta, 1)`` of the FAC with PPF (unclipped: a breach is >= 1);
+    ``(0, 0)`` for the FAC without."""
+    if pc[F_PPF_ON] == 0.0:
+        return 0.0, 0
     p = pc.copy()
     p[F_CLIP] = 0.0
     xi = fac_funnel(t, (X[0] - X[2]) - X[4], (X[1] - X[3]) - X[5], p)[0]
     dl, du = p[F_RHO + 6], p[F_RHO + 7]
-    return xi / du if xi >= 0 else -xi / dl
+    return (xi / du if xi >= 0 else -xi / dl), 1
+
+
+@jit
+def _proposed_funnel_ratio(t, X, pc):
+    """``(r, i)`` of :func:`funnel_ratio` for the proposed controller."""
+    r = proposed_xi(t, X, pc)
+    worst = 0
+    for i in range(3):
+        if r[i] >= 1.0:
+            return r[i], i + 1
+        if r[i] > r[worst]:
+            worst = i
+    return r[worst], worst + 1
 
 
 @jit
@@ -203,18 +230,12 @@ def funnel_ratio(t, X, kinds, pc):
     later step is then NaN), else the step nearest its wall; ``(0, 0)``
     without a PPF controller. The FAC with PPF has one funnel (step 1).
     """
-    if kinds[1] == 2 and pc[F_PPF_ON] != 0.0:
-        return _fac_funnel_ratio(t, X, pc), 1
-    if kinds[1] != 1:
-        return 0.0, 0
-    r = proposed_xi(t, X[0:6].copy(), pc)
-    worst = 0
-    for i in range(3):
-        if r[i] >= 1.0:
-            return r[i], i + 1
-        if r[i] > r[worst]:
-            worst = i
-    return r[worst], worst + 1
+    ctrl_kind = kinds[1]
+    if ctrl_kind == 1:
+        return _proposed_funnel_ratio(t, X, pc)
+    if ctrl_kind == 2:
+        return _fac_funnel_ratio(t, X, pc)
+    return 0.0, 0
 
 
 # --------------------------------------------------------------------------
@@ -222,10 +243,17 @@ def funnel_ratio(t, X, kinds, pc):
 # --------------------------------------------------------------------------
 @jit
 def _finite(v):
-    for x in v:
-        if not math.isfinite(x):
+    for i in range(v.size):
+        if not math.isfinite(v[i]):
             return False
     return True
+
+
+@jit
+def _copy(dst, src):
+    """``dst[:] = src`` without creating a view (see :mod:`ppfctl._jit`)."""
+    for j in range(src.size):
+        dst[j] = src[j]
 
 
 @jit
@@ -238,17 +266,19 @@ def _rms_norm(err, y0, y1, rtol, atol):
 
 
 @jit
-def _jacobian(t, X, f0, omega, kinds, pp, pr, pc, pw, pd, atol, rtol):
+def _jacobian_into(J, t, X, f0, omega, kinds, pp, pr, pc, pw, pd, work, Xp, fp, atol,
+                   rtol):
+    """Forward-difference Jacobian of :func:`rhs_into` at ``(t, X)`` (``f0`` its
+    value) into ``J``; ``Xp`` and ``fp`` are work vectors."""
     n = X.size
-    J = np.empty((n, n))
     thresh = atol / rtol
     for j in range(n):
         dj = 1.5e-8 * max(abs(X[j]), thresh)
-        Xp = X.copy()
+        _copy(Xp, X)
         Xp[j] += dj
-        fj = rhs(t, Xp, omega, kinds, pp, pr, pc, pw, pd)
-        J[:, j] = (fj - f0) / dj
-    return J
+        rhs_into(fp, t, Xp, omega, kinds, pp, pr, pc, pw, pd, work)
+        for i in range(n):
+            J[i, j] = (fp[i] - f0[i]) / dj
 
 
 @jit
@@ -257,7 +287,9 @@ def _ros23_step(t, X, f0, h, omega, kinds, pp, pr, pc, pw, pd, rtol, atol, t_lo)
     n = X.size
     d = 1.0 / (2.0 + math.sqrt(2.0))
     e32 = 6.0 + math.sqrt(2.0)
-    J = _jacobian(t, X, f0, omega, kinds, pp, pr, pc, pw, pd, atol, rtol)
+    J = np.empty((n, n))
+    _jacobian_into(J, t, X, f0, omega, kinds, pp, pr, pc, pw, pd, np.empty(n),
+                   np.empty(n), np.empty(n), atol, rtol)
     # time derivative by a one-sided difference that stays inside the interval
     dt = 1e-8 * max(abs(t), 1.0)
     if t - dt < t_lo:
@@ -283,10 +315,11 @@ def _ros23_step(t, X, f0, h, omega, kinds, pp, pr, pc, pw, pd, rtol, atol, t_lo)
 
 
 @jit
-def _lu_factor(A):
-    """In-place LU with partial pivoting of a small dense matrix; returns pivots."""
+def _lu_factor(A, piv):
+    """In-place LU with partial pivoting of a small dense matrix; pivots into ``piv``."""
     n = A.shape[0]
-    piv = np.arange(n)
+    for k in range(n):
+        piv[k] = k
     for k in range(n):
         p = k
         big = abs(A[k, k])
@@ -309,13 +342,12 @@ def _lu_factor(A):
             lik = A[i, k]
             for j in range(k + 1, n):
                 A[i, j] -= lik * A[k, j]
-    return piv
 
 
 @jit
-def _lu_solve(LU, piv, b):
+def _lu_solve_into(x, LU, piv, b):
+    """Solve ``LU x = b`` (factors of :func:`_lu_factor`) into ``x``, ``x`` not ``b``."""
     n = b.size
-    x = np.empty_like(b)
     for i in range(n):
         x[i] = b[piv[i]]
     for i in range(n):
@@ -325,7 +357,6 @@ def _lu_solve(LU, piv, b):
         for j in range(i + 1, n):
             x[i] -= LU[i, j] * x[j]
         x[i] /= LU[i, i]
-    return x
 
 
 # Radau IIA of order 5 (Hairer & Wanner, RADAU5), in the form of SciPy's
@@ -353,56 +384,83 @@ _RP = np.array([
 _NEWTON_MAXITER = 6
 # slots of the Radau state vector
 _H_LU, _HAVE_LU, _CUR_JAC, _H_OLD, _ERR_OLD, _HAVE_SOL, _T_OLD, _H_PREV, _REJECTED = range(9)
+# row blocks of the Radau work matrix: the predicted and the current
+# collocation increments Z, their transform W = T^-1 Z, and the stage slopes F
+_BZ0, _BZ, _BW, _BF = 0, 3, 6, 9
 
 
 @jit
-def _radau_newton(t, X, h, Z0, scale, tol, LUr, pivr, LUc, pivc, omega, kinds, pp, pr,
-                  pc, pw, pd):
-    """Simplified Newton on the collocation system; (converged, iterations, Z, rate)."""
+def _radau_newton(t, X, h, B, scale, tol, LUr, pivr, LUc, pivc, Xs, fs, fr, dr, fc, dc,
+                  omega, kinds, pp, pr, pc, pw, pd, work):
+    """Simplified Newton on the collocation system from ``Z0`` (rows of ``B``).
+
+    Returns ``(converged, iterations, rate)``; the increments end in the
+    ``Z`` rows of ``B``. ``Xs``, ``fs``, ``fr``, ``dr``, ``fc``, ``dc`` are
+    work vectors.
+    """
     n = X.size
     Mr = _MU_REAL / h
     Mc = _MU_COMPLEX / h
-    W = _RTI @ Z0
-    Z = Z0.copy()
-    F = np.empty((3, n))
-    dW = np.empty((3, n))
+    for a in range(3):
+        for j in range(n):
+            B[_BW + a, j] = (_RTI[a, 0] * B[_BZ0, j] + _RTI[a, 1] * B[_BZ0 + 1, j]
+                             + _RTI[a, 2] * B[_BZ0 + 2, j])
+            B[_BZ + a, j] = B[_BZ0 + a, j]
     norm_old = -1.0
     rate = -1.0
     converged = False
     k = 0
     for k in range(_NEWTON_MAXITER):
-        for i in range(3):
-            F[i] = rhs(t + _RC[i] * h, X + Z[i], omega, kinds, pp, pr, pc, pw, pd)
-        if not _finite(F.ravel()):
-            break
-        f_real = F.T @ _RTI[0] - Mr * W[0]
-        f_cplx = (F.T @ _RTI[1] + 1j * (F.T @ _RTI[2])) - Mc * (W[1] + 1j * W[2])
-        dr = _lu_solve(LUr, pivr, f_real)
-        dc = _lu_solve(LUc, pivc, f_cplx)
-        dW[0] = dr
-        dW[1] = dc.real
-        dW[2] = dc.imag
-        s = 0.0
+        finite = True
         for i in range(3):
             for j in range(n):
-                s += (dW[i, j] / scale[j]) ** 2
+                Xs[j] = X[j] + B[_BZ + i, j]
+            rhs_into(fs, t + _RC[i] * h, Xs, omega, kinds, pp, pr, pc, pw, pd, work)
+            for j in range(n):
+                B[_BF + i, j] = fs[j]
+            finite = finite and _finite(fs)
+        if not finite:
+            break
+        for j in range(n):
+            f0 = B[_BF, j]
+            f1 = B[_BF + 1, j]
+            f2 = B[_BF + 2, j]
+            fr[j] = (f0 * _RTI[0, 0] + f1 * _RTI[0, 1] + f2 * _RTI[0, 2]) - Mr * B[_BW, j]
+            fc[j] = ((f0 * _RTI[1, 0] + f1 * _RTI[1, 1] + f2 * _RTI[1, 2])
+                     + 1j * (f0 * _RTI[2, 0] + f1 * _RTI[2, 1] + f2 * _RTI[2, 2])) \
+                - Mc * (B[_BW + 1, j] + 1j * B[_BW + 2, j])
+        _lu_solve_into(dr, LUr, pivr, fr)
+        _lu_solve_into(dc, LUc, pivc, fc)
+        s = 0.0
+        for j in range(n):
+            s += (dr[j] / scale[j]) ** 2
+        for j in range(n):
+            s += (dc[j].real / scale[j]) ** 2
+        for j in range(n):
+            s += (dc[j].imag / scale[j]) ** 2
         dnorm = math.sqrt(s / (3 * n))
         if norm_old >= 0.0:
             rate = dnorm / norm_old
         if rate >= 0.0 and (rate >= 1.0 or
                             rate ** (_NEWTON_MAXITER - k) / (1.0 - rate) * dnorm > tol):
             break
-        W += dW
-        Z = _RT @ W
+        for j in range(n):
+            B[_BW, j] += dr[j]
+            B[_BW + 1, j] += dc[j].real
+            B[_BW + 2, j] += dc[j].imag
+        for a in range(3):
+            for j in range(n):
+                B[_BZ + a, j] = (_RT[a, 0] * B[_BW, j] + _RT[a, 1] * B[_BW + 1, j]
+                                 + _RT[a, 2] * B[_BW + 2, j])
         if dnorm == 0.0 or (rate >= 0.0 and rate / (1.0 - rate) * dnorm < tol):
             converged = True
             break
         norm_old = dnorm
-    return converged, k + 1, Z, rate
+    return converged, k + 1, rate
 
 
 @jit
-def _radau_factor(J, h, LUr, LUc):
+def _radau_factor(J, h, LUr, LUc, pivr, pivc):
     n = J.shape[0]
     for i in range(n):
         for j in range(n):
@@ -410,61 +468,90 @@ def _radau_factor(J, h, LUr, LUc):
             LUc[i, j] = -J[i, j]
         LUr[i, i] += _MU_REAL / h
         LUc[i, i] += _MU_COMPLEX / h
-    return _lu_factor(LUr), _lu_factor(LUc)
+    _lu_factor(LUr, pivr)
+    _lu_factor(LUc, pivc)
 
 
 @jit
-def _radau_attempt(t, X, f, h, st, J, LUr, LUc, pivs, Q, y_old, rtol, atol, newton_tol,
-                   omega, kinds, pp, pr, pc, pw, pd):
-    """Try one Radau step of size h.
+def _radau_work(n):
+    """Work arrays of :func:`_radau_attempt` for ``n`` states: the state slots
+    (``_H_LU`` ...), Jacobian, real and complex LU factors and pivots, dense
+    output ``Q`` and ``y_old``, the row blocks ``B``, and the work vectors."""
+    st = np.zeros(9)
+    st[_H_OLD] = -1.0
+    st[_ERR_OLD] = -1.0
+    return (st, np.zeros((n, n)), np.zeros((n, n)), np.zeros((n, n), dtype=np.complex128),
+            np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64), np.zeros((n, 3)),
+            np.zeros(n), np.zeros((12, n)), np.empty(n), np.empty(n), np.empty(n),
+            np.empty(n), np.empty(n), np.empty(n), np.empty(n, dtype=np.complex128),
+            np.empty(n, dtype=np.complex128))
 
-    Returns ``(accepted, X_new, f_new, h_next, rhs_evaluations)``; the
-    Jacobian, LU factors, dense output and step history live in ``st``, ``J``,
-    ``LUr``, ``LUc``, ``pivs``, ``Q``, ``y_old`` and are updated in place.
+
+@jit
+def _radau_attempt(t, X, f, h, Xn, fn, st, J, LUr, LUc, pivr, pivc, Q, y_old, B, scale,
+                   ZE, Xs, fs, fr, dr, fc, dc, rtol, atol, newton_tol, omega, kinds, pp,
+                   pr, pc, pw, pd, work):
+    """Try one Radau step of size h from ``(t, X)`` with ``f = f(t, X)``.
+
+    Returns ``(accepted, h_next, rhs_evaluations)``; an accepted step leaves
+    the new state and its derivative in ``Xn`` and ``fn``. The Jacobian, LU
+    factors, dense output and step history live in ``st``, ``J``, ``LUr``,
+    ``LUc``, ``pivr``, ``pivc``, ``Q``, ``y_old`` and are updated in place; the
+    others are work arrays (:func:`_radau_work`).
     """
     n = X.size
     nfev = 0
-    Z0 = np.zeros((3, n))
-    if st[_HAVE_SOL] != 0.0:
-        for i in range(3):
+    # Newton's starting point: the previous step's collocation polynomial
+    for i in range(3):
+        if st[_HAVE_SOL] != 0.0:
             x = (t + _RC[i] * h - st[_T_OLD]) / st[_H_PREV]
-            Z0[i] = y_old + Q[:, 0] * x + Q[:, 1] * x * x + Q[:, 2] * x * x * x - X
-    scale = atol + np.abs(X) * rtol
+            for j in range(n):
+                B[_BZ0 + i, j] = (y_old[j] + Q[j, 0] * x + Q[j, 1] * x * x
+                                  + Q[j, 2] * x * x * x - X[j])
+        else:
+            for j in range(n):
+                B[_BZ0 + i, j] = 0.0
+    for j in range(n):
+        scale[j] = atol + abs(X[j]) * rtol
     converged = False
     n_iter = 0
     rate = -1.0
-    Z = Z0
     while True:
         if st[_HAVE_LU] == 0.0 or st[_H_LU] != h:
-            pr_, pc_ = _radau_factor(J, h, LUr, LUc)
-            pivs[0] = pr_
-            pivs[1] = pc_
+            _radau_factor(J, h, LUr, LUc, pivr, pivc)
             st[_HAVE_LU] = 1.0
             st[_H_LU] = h
-        converged, n_iter, Z, rate = _radau_newton(
-            t, X, h, Z0, scale, newton_tol, LUr, pivs[0], LUc, pivs[1], omega, kinds,
-            pp, pr, pc, pw, pd)
+        converged, n_iter, rate = _radau_newton(
+            t, X, h, B, scale, newton_tol, LUr, pivr, LUc, pivc, Xs, fs, fr, dr, fc, dc,
+            omega, kinds, pp, pr, pc, pw, pd, work)
         nfev += 3 * n_iter
         if converged or st[_CUR_JAC] != 0.0:
             break
-        J[:, :] = _jacobian(t, X, f, omega, kinds, pp, pr, pc, pw, pd, atol, rtol)
+        _jacobian_into(J, t, X, f, omega, kinds, pp, pr, pc, pw, pd, work, Xs, fs, atol,
+                       rtol)
         nfev += n
         st[_CUR_JAC] = 1.0
         st[_HAVE_LU] = 0.0
     if not converged:
         st[_HAVE_LU] = 0.0
-        return False, X, f, 0.5 * h, nfev
-    Xn = X + Z[2]
-    ZE = (Z.T @ _RE) / h
-    err = _lu_solve(LUr, pivs[0], f + ZE)
-    scale = atol + np.maximum(np.abs(X), np.abs(Xn)) * rtol
-    en = _rms_norm(err, X, Xn, rtol, atol)
+        return False, 0.5 * h, nfev
+    # error estimate: (Z^T e / h + f) through the real factor
+    for j in range(n):
+        Xn[j] = X[j] + B[_BZ + 2, j]
+        ZE[j] = (B[_BZ, j] * _RE[0] + B[_BZ + 1, j] * _RE[1] + B[_BZ + 2, j] * _RE[2]) / h
+        fr[j] = f[j] + ZE[j]
+    _lu_solve_into(dr, LUr, pivr, fr)
+    en = _rms_norm(dr, X, Xn, rtol, atol)
     safety = 0.9 * (2 * _NEWTON_MAXITER + 1) / (2 * _NEWTON_MAXITER + n_iter)
     if st[_REJECTED] != 0.0 and en > 1.0:
-        fe = rhs(t, X + err, omega, kinds, pp, pr, pc, pw, pd)
+        for j in range(n):
+            Xs[j] = X[j] + dr[j]
+        rhs_into(fs, t, Xs, omega, kinds, pp, pr, pc, pw, pd, work)
         nfev += 1
-        err = _lu_solve(LUr, pivs[0], fe + ZE)
-        en = _rms_norm(err, X, Xn, rtol, atol)
+        for j in range(n):
+            fr[j] = fs[j] + ZE[j]
+        _lu_solve_into(dr, LUr, pivr, fr)
+        en = _rms_norm(dr, X, Xn, rtol, atol)
     # SciPy's predictive (Gustafsson) step-size factor
     if st[_ERR_OLD] < 0.0 or st[_H_OLD] < 0.0 or en == 0.0:
         mult = 1.0
@@ -474,7 +561,7 @@ def _radau_attempt(t, X, f, h, st, J, LUr, LUc, pivs, Q, y_old, rtol, atol, newt
     if not (en <= 1.0) or not _finite(Xn):
         st[_HAVE_LU] = 0.0
         st[_REJECTED] = 1.0
-        return False, X, f, h * max(0.2, safety * factor), nfev
+        return False, h * max(0.2, safety * factor), nfev
     st[_REJECTED] = 0.0
     recompute_jac = n_iter > 2 and rate > 1e-3
     factor = min(10.0, safety * factor)
@@ -482,22 +569,27 @@ def _radau_attempt(t, X, f, h, st, J, LUr, LUc, pivs, Q, y_old, rtol, atol, newt
         factor = 1.0
     else:
         st[_HAVE_LU] = 0.0
-    fn = rhs(t + h, Xn, omega, kinds, pp, pr, pc, pw, pd)
+    rhs_into(fn, t + h, Xn, omega, kinds, pp, pr, pc, pw, pd, work)
     nfev += 1
     if recompute_jac:
-        J[:, :] = _jacobian(t + h, Xn, fn, omega, kinds, pp, pr, pc, pw, pd, atol, rtol)
+        _jacobian_into(J, t + h, Xn, fn, omega, kinds, pp, pr, pc, pw, pd, work, Xs, fs,
+                       atol, rtol)
         nfev += n
         st[_CUR_JAC] = 1.0
     else:
         st[_CUR_JAC] = 0.0
     st[_H_OLD] = h
     st[_ERR_OLD] = en
-    Q[:, :] = Z.T @ _RP
-    y_old[:] = X
+    # dense output for the next predictor: Q = Z^T P
+    for j in range(n):
+        for c in range(3):
+            Q[j, c] = (B[_BZ, j] * _RP[0, c] + B[_BZ + 1, j] * _RP[1, c]
+                       + B[_BZ + 2, j] * _RP[2, c])
+        y_old[j] = X[j]
     st[_T_OLD] = t
     st[_H_PREV] = h
     st[_HAVE_SOL] = 1.0
-    return True, Xn, fn, h * factor, nfev
+    return True, h * factor, nfev
 
 
 _DP_A = np.array([
@@ -514,23 +606,30 @@ _DP_E = np.array([71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 /
 
 
 @jit
-def _dopri5_step(t, X, h, omega, kinds, pp, pr, pc, pw, pd, rtol, atol, K, Xn):
-    """One Dormand-Prince 5(4) step (FSAL) into work arrays; returns the error norm.
+def _dopri5_step(t, X, f, h, Xn, fn, K, ks, omega, kinds, pp, pr, pc, pw, pd, work, rtol,
+                 atol):
+    """One Dormand-Prince 5(4) step (FSAL) from ``(t, X)`` with ``f = f(t, X)``.
 
-    ``K[0]`` holds f(t, X) on entry; on return ``Xn`` is the new state and
-    ``K[6]`` its derivative.
+    Writes the new state and its derivative into ``Xn`` and ``fn``; ``K``
+    (7 x n) holds the stage slopes and ``ks`` is a work vector. Returns the
+    error norm.
     """
     n = X.size
+    for j in range(n):
+        K[0, j] = f[j]
     for s in range(1, 7):
         for j in range(n):
             acc = 0.0
             for m in range(s):
                 acc += _DP_A[s, m] * K[m, j]
             Xn[j] = X[j] + h * acc
-        rhs_into(K[s], t + _DP_C[s] * h, Xn, omega, kinds, pp, pr, pc, pw, pd)
+        rhs_into(ks, t + _DP_C[s] * h, Xn, omega, kinds, pp, pr, pc, pw, pd, work)
+        for j in range(n):
+            K[s, j] = ks[j]
     # stage 7 was evaluated at the new solution (FSAL): Xn is the new state
     s2 = 0.0
     for j in range(n):
+        fn[j] = K[6, j]
         acc = 0.0
         for m in range(7):
             acc += _DP_E[m] * K[m, j]
@@ -562,6 +661,16 @@ def _fixed_step(method, t, X, h, omega, kinds, pp, pr, pc, pw, pd):
     k3 = rhs(t + h / 2, X + (h / 2) * k2, *a)
     k4 = rhs(t + h, X + h * k3, *a)
     return X + (h / 6) * (k1 + 2 * k2 + 2 * k3 + k4)
+
+
+@jit
+def _record(T, Y, XS, k, t, x, y):
+    """Store sample ``k``: time, outputs and state (row by row, no views)."""
+    T[k] = t
+    for j in range(y.size):
+        Y[k, j] = y[j]
+    for j in range(x.size):
+        XS[k, j] = x[j]
 
 
 @jit
@@ -619,7 +728,17 @@ def integrate(method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_max,
     # sample-major storage: each recorded sample is one contiguous row
     Y = np.empty((nrec, nout))
     XS = np.empty((nrec, n))
+    # state, its derivative, the step's result and the previous accepted step
+    # live in fixed buffers, copied rather than rebound (see :mod:`ppfctl._jit`)
     X = X0.copy()
+    f = np.empty(n)
+    Xn = np.empty(n)
+    fn = np.empty(n)
+    X_prev = np.empty(n)
+    f_prev = np.empty(n)
+    xs = np.empty(n)
+    y = np.empty(nout)
+    work = np.empty(n)
     t = stops[0]
     k = 0
     status = OK
@@ -638,9 +757,8 @@ def integrate(method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_max,
                 worst, counters
     tol_t = 1e-12 * max(1.0, abs(stops[-1]))
     while k < nrec and t_out[k] <= t + tol_t:
-        T[k] = t_out[k]
-        outputs_into(Y[k], t, X, seg_omega[0], kinds, pp, pr, pc, pw, pd)
-        XS[k] = X
+        outputs_into(y, t, X, seg_omega[0], kinds, pp, pr, pc, pw, pd, work)
+        _record(T, Y, XS, k, t_out[k], X, y)
         k += 1
     n_acc = 0
     n_rej = 0
@@ -648,42 +766,32 @@ def integrate(method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_max,
     h = h_init
     fixed = method == 2 or method == 3
     order = 3.0 if method == 0 else 5.0
-    # Radau state (unused by the other methods)
-    st = np.zeros(9)
-    st[_H_OLD] = -1.0
-    st[_ERR_OLD] = -1.0
-    J = np.zeros((n, n))
+    # Radau's state and work arrays (unused by the other methods)
+    st, J, LUr, LUc, pivr, pivc, Q, y_old, B, scale, ZE, Xs, fs, fr, dr, fc, dc = \
+        _radau_work(n)
     if method == 4:
-        f0 = rhs(t, X, seg_omega[0], kinds, pp, pr, pc, pw, pd)
-        J = _jacobian(t, X, f0, seg_omega[0], kinds, pp, pr, pc, pw, pd, atol, rtol)
+        rhs_into(f, t, X, seg_omega[0], kinds, pp, pr, pc, pw, pd, work)
+        _jacobian_into(J, t, X, f, seg_omega[0], kinds, pp, pr, pc, pw, pd, work, Xs, fs,
+                       atol, rtol)
         st[_CUR_JAC] = 1.0
-    LUr = np.zeros((n, n))
-    LUc = np.zeros((n, n), dtype=np.complex128)
-    pivs = np.zeros((2, n), dtype=np.int64)
-    Q = np.zeros((n, 3))
-    y_old = np.zeros(n)
     newton_tol = max(10.0 * 2.220446049250313e-16 / rtol, min(0.03, rtol ** 0.5))
     t_prev = t
-    X_prev = X
-    f_prev = X
-    # dopri5 work arrays (stages, next state, spare derivative)
-    K = np.empty((7, n))
-    Xbuf = np.empty(n)
-    fbuf = np.empty(n)
+    K = np.empty((7, n))  # dopri5's stage slopes and work vector
+    ks = np.empty(n)
     for i in range(stops.size - 1):
         t_end = stops[i + 1]
         om = seg_omega[i]
-        a = (om, kinds, pp, pr, pc, pw, pd)
-        f = rhs(t, X, *a)
+        rhs_into(f, t, X, om, kinds, pp, pr, pc, pw, pd, work)
         nfev += 1
         while t < t_end:
             span = t_end - t
-            fn = f
             if fixed:
                 hs = h_init
                 if hs >= span * (1 - 1e-9):
                     hs = span
-                Xn = _fixed_step(method, t, X, hs, *a)
+                _copy(Xn, _fixed_step(method, t, X, hs, om, kinds, pp, pr, pc, pw, pd))
+                # (fixed steps record only at stops: their f stays the interval's)
+                _copy(fn, f)
                 nfev += 4 if method == 2 else 1
                 ok = _finite(Xn)
                 err = 0.0 if ok else math.inf
@@ -694,38 +802,30 @@ def integrate(method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_max,
                 elif hs > 0.5 * span:
                     hs = 0.5 * span  # two even steps rather than a sliver
                 if method == 0:
-                    Xn, fn, err = _ros23_step(t, X, f, hs, om, kinds, pp, pr, pc, pw,
-                                              pd, rtol, atol, stops[i])
+                    X_r, f_r, err = _ros23_step(t, X, f, hs, om, kinds, pp, pr, pc, pw,
+                                                pd, rtol, atol, stops[i])
+                    _copy(Xn, X_r)
+                    _copy(fn, f_r)
                     nfev += n + 4
                 elif method == 4:
-                    acc, Xn, fn, h_next, nf = _radau_attempt(
-                        t, X, f, hs, st, J, LUr, LUc, pivs, Q, y_old, rtol, atol,
-                        newton_tol, om, kinds, pp, pr, pc, pw, pd)
+                    acc, h_next, nf = _radau_attempt(
+                        t, X, f, hs, Xn, fn, st, J, LUr, LUc, pivr, pivc, Q, y_old, B,
+                        scale, ZE, Xs, fs, fr, dr, fc, dc, rtol, atol, newton_tol, om,
+                        kinds, pp, pr, pc, pw, pd, work)
                     nfev += nf
                     err = 0.0 if acc else 2.0
                 else:
-                    K[0] = f
-                    err = _dopri5_step(t, X, hs, om, kinds, pp, pr, pc, pw, pd, rtol,
-                                       atol, K, Xbuf)
-                    Xn = Xbuf
-                    fn = K[6]
+                    err = _dopri5_step(t, X, f, hs, Xn, fn, K, ks, om, kinds, pp, pr, pc,
+                                       pw, pd, work, rtol, atol)
                     nfev += 6
                 ok = _finite(Xn) and math.isfinite(err)
             if ok and err <= 1.0:
                 t_prev = t
-                X_prev = X
-                f_prev = f
+                _copy(X_prev, X)
+                _copy(f_prev, f)
                 t = t_end if hs == span else t + hs
-                if method == 1:
-                    # swap the work buffers: the old state becomes the next target
-                    Xbuf = X
-                    X = Xn
-                    f = fbuf
-                    fbuf = f_prev
-                    f[:] = fn
-                else:
-                    X = Xn
-                    f = fn  # (stale for fixed steps, whose outputs are all stops)
+                _copy(X, Xn)
+                _copy(f, fn)
                 n_acc += 1
                 if method == 4:
                     h = h_next
@@ -736,12 +836,12 @@ def integrate(method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_max,
                 while k < nrec and t_out[k] <= t + tol_t:
                     if t_out[k] >= t - tol_t:
                         om_k = seg_omega[i + 1] if t == t_end else om
-                        outputs_into(Y[k], t, X, om_k, kinds, pp, pr, pc, pw, pd)
-                        XS[k] = X
+                        outputs_into(y, t, X, om_k, kinds, pp, pr, pc, pw, pd, work)
+                        _record(T, Y, XS, k, t_out[k], X, y)
                     else:
-                        _hermite_into(XS[k], t_prev, X_prev, f_prev, t, X, f, t_out[k])
-                        outputs_into(Y[k], t_out[k], XS[k], om, kinds, pp, pr, pc, pw, pd)
-                    T[k] = t_out[k]
+                        _hermite_into(xs, t_prev, X_prev, f_prev, t, X, f, t_out[k])
+                        outputs_into(y, t_out[k], xs, om, kinds, pp, pr, pc, pw, pd, work)
+                        _record(T, Y, XS, k, t_out[k], xs, y)
                     k += 1
                 r, idx = funnel_ratio(t, X, kinds, pc)
                 if r > worst:

@@ -178,9 +178,10 @@ def held_noise_output(t, x, u, p):
 @jit
 def bump_road(t, p):
     """Eq. (58) ``(zr, zr_dot)``: ``p = [alpha / divisor, V (m/s), l (m)]``."""
-    w = 2.0 * math.pi * p[1] / p[2]
-    if 0.0 <= t <= p[2] / p[1]:
-        return p[0] * (1.0 - math.cos(w * t)), p[0] * w * math.sin(w * t)
+    amp, v, length = p[0], p[1], p[2]  # read before the branch (see ppfctl._jit)
+    w = 2.0 * math.pi * v / length
+    if 0.0 <= t <= length / v:
+        return amp * (1.0 - math.cos(w * t)), amp * w * math.sin(w * t)
     return 0.0, 0.0
 
 
