@@ -22,6 +22,9 @@ except ImportError:  # pragma: no cover - exercised by the pure-Python CI leg
 #: True when model functions are compiled.
 JIT_ENABLED = _numba is not None
 
+#: ``numba.literally`` (compile once per value of an argument), or a no-op.
+literally = _numba.literally if JIT_ENABLED else (lambda value: value)
+
 
 def _drop_stale_cache() -> None:
     """Delete numba's cached machine code when any source of the package changed.
@@ -57,27 +60,36 @@ if JIT_ENABLED:
     _drop_stale_cache()
 
 
-def jit(func):
+def jit(func=None, *, inline=False):
     """Compile `func` in nopython mode with an on-disk cache, or return it.
+
+    ``@jit(inline=True)`` makes numba inline the function's body at every
+    call site (``inline="always"``), for kernels on the engine's per-step
+    path that LLVM finds too large to inline by itself.
 
     Notes
     -----
-    Two rules keep the engine's per-step functions cheap; numba 0.68 on the
-    project's machine was measured at 20-40 ns for each reference-count
-    update (an atomic operation on an array's memory record), against
-    ~1 ns for a floating-point operation:
+    numba 0.68 on the project's machine was measured at 20-40 ns for each
+    reference-count update (an atomic operation on an array's memory
+    record), against ~1 ns for a floating-point operation. A function keeps
+    the reference counts of its array arguments (one update on entry, one
+    on exit) whenever it can leave through an error: when it may raise, and
+    after every call it makes that is not inlined (numba checks the callee's
+    status). Hence, on the per-step path:
 
     * ``error_model="numpy"``: a division by zero gives inf/NaN as in NumPy
       (the engine rejects non-finite steps) instead of raising
-      ``ZeroDivisionError``. A possible raise puts an exit path into every
-      function, and numba then keeps the reference counts of its array
-      arguments (a passive right-hand side: 234 -> ~60 ns).
-    * in a function called per step, no array is read for the last time
-      inside an ``if`` that rejoins (read parameters into locals first, or
-      return from every branch), no view is taken (``a[k]`` of a 2-D array,
-      ``a[:]``) and no array variable is rebound: each of these leaves
-      reference-count updates that numba cannot remove.
+      ``ZeroDivisionError``;
+    * every callee is inlined (small kernels by LLVM, larger ones with
+      ``inline=True``); code for rare cases is compiled out
+      (:data:`ppfctl.integrators.COMMON`);
+    * no array is read for the last time inside an ``if`` that rejoins or
+      next to a call (read parameters into locals first), no view is taken
+      (``a[k]`` of a 2-D array, ``a[:]``) and no array variable is rebound.
     """
+    if func is None:
+        return lambda f: jit(f, inline=inline)
     if _numba is None:
         return func
-    return _numba.njit(cache=True, fastmath=False, error_model="numpy")(func)
+    return _numba.njit(cache=True, fastmath=False, error_model="numpy",
+                       inline="always" if inline else "never")(func)

@@ -105,7 +105,7 @@ def _step(t, e, p, i):
     return xi, transform(xi, dl, du, p[C_EXACT] != 0.0)
 
 
-@jit
+@jit(inline=True)  # on the engine's per-step path (see ppfctl._jit)
 def proposed_law(t, u, p):
     """Eq. (13)-(18) as a tuple of scalars (the kernel of :func:`proposed_output`).
 
@@ -168,7 +168,7 @@ def _wall_ratio(xi, dl, du):
     return math.inf if math.isnan(r) else r
 
 
-@jit
+@jit(inline=True)  # on the engine's per-step path (see ppfctl._jit)
 def proposed_xi(t, u, p):
     """Unclipped ``(xi1, xi2, xi3)`` relative to their bounds, for breach checks.
 

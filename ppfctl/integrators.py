@@ -33,7 +33,7 @@ import math
 
 import numpy as np
 
-from ._jit import jit
+from ._jit import jit, literally
 from .controllers import (F_CLIP, F_PPF_ON, F_RHO, fac_funnel, fac_law, fac_update_into,
                           proposed_law, proposed_xi)
 from .plant import plant_accelerations, plant_output_into
@@ -41,29 +41,41 @@ from .reference import R_BASE, reference_acceleration
 from .roads import (bump_road, disturbance, random_road_rate, road_acceleration, sine_road,
                     table_road)
 
-__all__ = ["ROAD_KINDS", "CONTROLLER_KINDS", "METHODS", "rhs", "outputs", "outputs_into",
-           "funnel_ratio", "integrate"]
+__all__ = ["ROAD_KINDS", "CONTROLLER_KINDS", "METHODS", "COMMON", "FULL", "rhs", "outputs",
+           "outputs_into", "funnel_ratio", "integrate"]
 
 ROAD_KINDS = {"random": 0, "bump": 1, "sine": 2, "file": 3}
 # the FAC with PPF is the FAC's kernel with its funnel switched on in the packed vector
 CONTROLLER_KINDS = {"passive": 0, "proposed": 1, "fac": 2, "fac-ppf": 2}
 METHODS = {"ros23": 0, "dopri5": 1, "rk4": 2, "euler": 3, "radau": 4}
 
+#: Values of the ``full`` argument of the per-step functions, a compile-time
+#: constant (``numba.literally``): ``FULL`` compiles every road and
+#: controller; ``COMMON`` only the random, bump and sine roads with the
+#: passive or proposed controller, whose code then makes no out-of-line call
+#: that takes an array, so it keeps no reference counts (see
+#: :mod:`ppfctl._jit`): 2-3x faster per step.
+COMMON, FULL = 0, 1
+# the kinds that need FULL
+_FILE_ROAD = ROAD_KINDS["file"]
+_FAC = CONTROLLER_KINDS["fac"]
+
 #: Integration status codes.
 OK, BREACH, STEP_UNDERFLOW, NONFINITE, MAX_STEPS = 0, 1, 2, 3, 4
 
 
 @jit
-def _road(t, X, omega, road_kind, pw):
+def _road(t, X, omega, road_kind, pw, full):
     """``(zr, zr_dot)`` of the road at t (random road: the last state)."""
     if road_kind == 0:
         zr = X[X.size - 1]
         return zr, random_road_rate(zr, omega, pw)
     if road_kind == 1:
         return bump_road(t, pw)
-    if road_kind == 2:
-        return sine_road(t, pw)
-    return table_road(t, pw)
+    if full == FULL:
+        if road_kind == 3:
+            return table_road(t, pw)
+    return sine_road(t, pw)
 
 
 @jit
@@ -79,23 +91,24 @@ def _fac_force(t, X, road_kind, pc, work):
     return fac_law(t, X, X[6:6 + nc], pc, work[:nc])[0]
 
 
-@jit
-def _force(t, X, road_kind, ctrl_kind, pc, work):
+@jit(inline=True)
+def _force(t, X, road_kind, ctrl_kind, pc, work, full):
     """The controller's force (passive: 0)."""
     if ctrl_kind == 1:
         return proposed_law(t, X, pc)[0]
-    if ctrl_kind == 2:
-        return _fac_force(t, X, road_kind, pc, work)
+    if full == FULL:
+        if ctrl_kind == 2:
+            return _fac_force(t, X, road_kind, pc, work)
     return 0.0
 
 
 @jit
-def _controller_rates(dX, t, X, road_kind, ctrl_kind, pc, work):
+def _controller_rates(dX, t, X, road_kind, ctrl_kind, pc, work, full):
     """The FAC's weight rates into ``dX``; the other controllers have no states."""
-    if ctrl_kind != 2:
-        return
-    nc = _n_ctrl(X, road_kind)
-    fac_update_into(dX[6:6 + nc], t, X[6:6 + nc], X, pc, work[:nc])
+    if full == FULL:
+        if ctrl_kind == 2:
+            nc = _n_ctrl(X, road_kind)
+            fac_update_into(dX[6:6 + nc], t, X[6:6 + nc], X, pc, work[:nc])
 
 
 @jit
@@ -107,20 +120,20 @@ def _base_acceleration(a_u, t, zr_dot, road_kind, pr, pw):
     return road_acceleration(t, zr_dot, road_kind, pw)
 
 
-@jit
-def rhs_into(dX, t, X, omega, kinds, pp, pr, pc, pw, pd, work):
+@jit(inline=True)
+def rhs_into(dX, t, X, omega, kinds, pp, pr, pc, pw, pd, work, full):
     """Closed-loop state derivative written into ``dX``; ``kinds = [road_kind, controller_kind]``.
 
     The signal flow of :func:`ppfctl.closed_loop`, through the blocks' own
     kernels, without allocating: ``work`` (at least as long as ``X``) holds
-    the FAC's basis vector. Branches on the kinds sit in small helpers that
-    return from every branch, which keeps this function free of reference
-    counting (see :mod:`ppfctl._jit`).
+    the FAC's basis vector. ``full`` (:data:`FULL` or :data:`COMMON`, a
+    compile-time constant) says whether the FAC and the file road are
+    compiled in.
     """
     road_kind = kinds[0]
     ctrl_kind = kinds[1]
-    zr, zr_dot = _road(t, X, omega, road_kind, pw)
-    force = _force(t, X, road_kind, ctrl_kind, pc, work)
+    zr, zr_dot = _road(t, X, omega, road_kind, pw, full)
+    force = _force(t, X, road_kind, ctrl_kind, pc, work, full)
     a_s, a_u = plant_accelerations(X, force, zr, zr_dot, disturbance(t, pd), pp)
     if road_kind == 0:
         dX[X.size - 1] = zr_dot
@@ -131,14 +144,14 @@ def rhs_into(dX, t, X, omega, kinds, pp, pr, pc, pw, pd, work):
     dX[4] = X[5]
     dX[5] = reference_acceleration(
         X[4], X[5], _base_acceleration(a_u, t, zr_dot, road_kind, pr, pw), pr)
-    _controller_rates(dX, t, X, road_kind, ctrl_kind, pc, work)
+    _controller_rates(dX, t, X, road_kind, ctrl_kind, pc, work, full)
 
 
 @jit
 def rhs(t, X, omega, kinds, pp, pr, pc, pw, pd):
     """Closed-loop state derivative as a new array (see :func:`rhs_into`)."""
     dX = np.empty(X.size)
-    rhs_into(dX, t, X, omega, kinds, pp, pr, pc, pw, pd, np.empty(X.size))
+    rhs_into(dX, t, X, omega, kinds, pp, pr, pc, pw, pd, np.empty(X.size), FULL)
     return dX
 
 
@@ -153,31 +166,43 @@ def _fac_outputs(y, k, t, X, road_kind, pc, work):
     return n
 
 
-@jit
-def _controller_outputs(y, t, X, road_kind, ctrl_kind, pc, work):
-    """The controller's outputs into ``y[14:]``; returns their number."""
+#: The proposed controller's outputs for the other controllers (the passive
+#: suspension's only output is ``u = 0``).
+_NO_PROPOSED_OUTPUTS = (0.0,) * 12
+
+
+@jit(inline=True)
+def _proposed_outputs(t, X, ctrl_kind, pc):
+    """:data:`~ppfctl.controllers.PROPOSED_OUTPUTS` of the proposed controller; zeros otherwise."""
     if ctrl_kind == 1:
-        c = proposed_law(t, X, pc)
-        for j in range(12):
-            y[14 + j] = c[j]
-        return 12
-    if ctrl_kind == 2:
-        return _fac_outputs(y, 14, t, X, road_kind, pc, work)
-    y[14] = 0.0
-    return 1
+        return proposed_law(t, X, pc)
+    return _NO_PROPOSED_OUTPUTS
 
 
 @jit
-def outputs_into(y, t, X, omega, kinds, pp, pr, pc, pw, pd, work):
+def outputs_into(y, t, X, omega, kinds, pp, pr, pc, pw, pd, work, full):
     """Fill ``y`` with all closed-loop outputs, in the order of
     :func:`ppfctl.closedloop.output_labels`, from the blocks' kernels
     (the quantities of :func:`~ppfctl.plant.plant_output`,
     :func:`~ppfctl.controllers.proposed_output` and the road blocks);
-    ``work`` as in :func:`rhs_into`."""
+    ``work`` and ``full`` as in :func:`rhs_into`."""
     road_kind = kinds[0]
-    zr, zr_dot = _road(t, X, omega, road_kind, pw)
+    ctrl_kind = kinds[1]
+    zr, zr_dot = _road(t, X, omega, road_kind, pw, full)
     w = disturbance(t, pd)
-    k = 14 + _controller_outputs(y, t, X, road_kind, kinds[1], pc, work)
+    c = _proposed_outputs(t, X, ctrl_kind, pc)
+    if ctrl_kind == 1:
+        n_c = 0
+        for v in c:  # iterated, not indexed: an index could raise IndexError
+            y[14 + n_c] = v
+            n_c += 1
+    else:
+        y[14] = 0.0
+        n_c = 1
+    if full == FULL:
+        if ctrl_kind == 2:  # overwrites the zero force
+            n_c = _fac_outputs(y, 14, t, X, road_kind, pc, work)
+    k = 14 + n_c
     if road_kind == 0:
         y[k + 3] = omega
     plant_output_into(y, X, y[14], zr, zr_dot, w, pp)
@@ -192,7 +217,7 @@ def outputs_into(y, t, X, omega, kinds, pp, pr, pc, pw, pd, work):
 def outputs(t, X, omega, kinds, pp, pr, pc, pw, pd, nout):
     """All closed-loop outputs as a new array (see :func:`outputs_into`)."""
     y = np.empty(nout)
-    outputs_into(y, t, X, omega, kinds, pp, pr, pc, pw, pd, np.empty(X.size))
+    outputs_into(y, t, X, omega, kinds, pp, pr, pc, pw, pd, np.empty(X.size), FULL)
     return y
 
 
@@ -209,7 +234,7 @@ def _fac_funnel_ratio(t, X, pc):
     return (xi / du if xi >= 0 else -xi / dl), 1
 
 
-@jit
+@jit(inline=True)
 def _proposed_funnel_ratio(t, X, pc):
     """``(r, i)`` of :func:`funnel_ratio` for the proposed controller."""
     r = proposed_xi(t, X, pc)
@@ -223,6 +248,18 @@ def _proposed_funnel_ratio(t, X, pc):
 
 
 @jit
+def _funnel_ratio(t, X, kinds, pc, full):
+    """:func:`funnel_ratio` with ``full`` as in :func:`rhs_into`."""
+    ctrl_kind = kinds[1]
+    if ctrl_kind == 1:
+        return _proposed_funnel_ratio(t, X, pc)
+    if full == FULL:
+        if ctrl_kind == 2:
+            return _fac_funnel_ratio(t, X, pc)
+    return 0.0, 0
+
+
+@jit
 def funnel_ratio(t, X, kinds, pc):
     """Funnel usage: ``(r, i)`` with r the largest :math:`|\\xi_i|/\\delta_i`.
 
@@ -230,12 +267,7 @@ def funnel_ratio(t, X, kinds, pc):
     later step is then NaN), else the step nearest its wall; ``(0, 0)``
     without a PPF controller. The FAC with PPF has one funnel (step 1).
     """
-    ctrl_kind = kinds[1]
-    if ctrl_kind == 1:
-        return _proposed_funnel_ratio(t, X, pc)
-    if ctrl_kind == 2:
-        return _fac_funnel_ratio(t, X, pc)
-    return 0.0, 0
+    return _funnel_ratio(t, X, kinds, pc, FULL)
 
 
 # --------------------------------------------------------------------------
@@ -266,8 +298,8 @@ def _rms_norm(err, y0, y1, rtol, atol):
 
 
 @jit
-def _jacobian_into(J, t, X, f0, omega, kinds, pp, pr, pc, pw, pd, work, Xp, fp, atol,
-                   rtol):
+def _jacobian_into(J, t, X, f0, omega, kinds, pp, pr, pc, pw, pd, work, full, Xp, fp,
+                   atol, rtol):
     """Forward-difference Jacobian of :func:`rhs_into` at ``(t, X)`` (``f0`` its
     value) into ``J``; ``Xp`` and ``fp`` are work vectors."""
     n = X.size
@@ -276,7 +308,7 @@ def _jacobian_into(J, t, X, f0, omega, kinds, pp, pr, pc, pw, pd, work, Xp, fp, 
         dj = 1.5e-8 * max(abs(X[j]), thresh)
         _copy(Xp, X)
         Xp[j] += dj
-        rhs_into(fp, t, Xp, omega, kinds, pp, pr, pc, pw, pd, work)
+        rhs_into(fp, t, Xp, omega, kinds, pp, pr, pc, pw, pd, work, full)
         for i in range(n):
             J[i, j] = (fp[i] - f0[i]) / dj
 
@@ -288,7 +320,7 @@ def _ros23_step(t, X, f0, h, omega, kinds, pp, pr, pc, pw, pd, rtol, atol, t_lo)
     d = 1.0 / (2.0 + math.sqrt(2.0))
     e32 = 6.0 + math.sqrt(2.0)
     J = np.empty((n, n))
-    _jacobian_into(J, t, X, f0, omega, kinds, pp, pr, pc, pw, pd, np.empty(n),
+    _jacobian_into(J, t, X, f0, omega, kinds, pp, pr, pc, pw, pd, np.empty(n), FULL,
                    np.empty(n), np.empty(n), atol, rtol)
     # time derivative by a one-sided difference that stays inside the interval
     dt = 1e-8 * max(abs(t), 1.0)
@@ -344,7 +376,7 @@ def _lu_factor(A, piv):
                 A[i, j] -= lik * A[k, j]
 
 
-@jit
+@jit(inline=True)
 def _lu_solve_into(x, LU, piv, b):
     """Solve ``LU x = b`` (factors of :func:`_lu_factor`) into ``x``, ``x`` not ``b``."""
     n = b.size
@@ -391,7 +423,7 @@ _BZ0, _BZ, _BW, _BF = 0, 3, 6, 9
 
 @jit
 def _radau_newton(t, X, h, B, scale, tol, LUr, pivr, LUc, pivc, Xs, fs, fr, dr, fc, dc,
-                  omega, kinds, pp, pr, pc, pw, pd, work):
+                  omega, kinds, pp, pr, pc, pw, pd, work, full):
     """Simplified Newton on the collocation system from ``Z0`` (rows of ``B``).
 
     Returns ``(converged, iterations, rate)``; the increments end in the
@@ -415,7 +447,7 @@ def _radau_newton(t, X, h, B, scale, tol, LUr, pivr, LUc, pivc, Xs, fs, fr, dr, 
         for i in range(3):
             for j in range(n):
                 Xs[j] = X[j] + B[_BZ + i, j]
-            rhs_into(fs, t + _RC[i] * h, Xs, omega, kinds, pp, pr, pc, pw, pd, work)
+            rhs_into(fs, t + _RC[i] * h, Xs, omega, kinds, pp, pr, pc, pw, pd, work, full)
             for j in range(n):
                 B[_BF + i, j] = fs[j]
             finite = finite and _finite(fs)
@@ -490,7 +522,7 @@ def _radau_work(n):
 @jit
 def _radau_attempt(t, X, f, h, Xn, fn, st, J, LUr, LUc, pivr, pivc, Q, y_old, B, scale,
                    ZE, Xs, fs, fr, dr, fc, dc, rtol, atol, newton_tol, omega, kinds, pp,
-                   pr, pc, pw, pd, work):
+                   pr, pc, pw, pd, work, full):
     """Try one Radau step of size h from ``(t, X)`` with ``f = f(t, X)``.
 
     Returns ``(accepted, h_next, rhs_evaluations)``; an accepted step leaves
@@ -523,12 +555,12 @@ def _radau_attempt(t, X, f, h, Xn, fn, st, J, LUr, LUc, pivr, pivc, Q, y_old, B,
             st[_H_LU] = h
         converged, n_iter, rate = _radau_newton(
             t, X, h, B, scale, newton_tol, LUr, pivr, LUc, pivc, Xs, fs, fr, dr, fc, dc,
-            omega, kinds, pp, pr, pc, pw, pd, work)
+            omega, kinds, pp, pr, pc, pw, pd, work, full)
         nfev += 3 * n_iter
         if converged or st[_CUR_JAC] != 0.0:
             break
-        _jacobian_into(J, t, X, f, omega, kinds, pp, pr, pc, pw, pd, work, Xs, fs, atol,
-                       rtol)
+        _jacobian_into(J, t, X, f, omega, kinds, pp, pr, pc, pw, pd, work, full, Xs, fs,
+                       atol, rtol)
         nfev += n
         st[_CUR_JAC] = 1.0
         st[_HAVE_LU] = 0.0
@@ -546,7 +578,7 @@ def _radau_attempt(t, X, f, h, Xn, fn, st, J, LUr, LUc, pivr, pivc, Q, y_old, B,
     if st[_REJECTED] != 0.0 and en > 1.0:
         for j in range(n):
             Xs[j] = X[j] + dr[j]
-        rhs_into(fs, t, Xs, omega, kinds, pp, pr, pc, pw, pd, work)
+        rhs_into(fs, t, Xs, omega, kinds, pp, pr, pc, pw, pd, work, full)
         nfev += 1
         for j in range(n):
             fr[j] = fs[j] + ZE[j]
@@ -569,11 +601,11 @@ def _radau_attempt(t, X, f, h, Xn, fn, st, J, LUr, LUc, pivr, pivc, Q, y_old, B,
         factor = 1.0
     else:
         st[_HAVE_LU] = 0.0
-    rhs_into(fn, t + h, Xn, omega, kinds, pp, pr, pc, pw, pd, work)
+    rhs_into(fn, t + h, Xn, omega, kinds, pp, pr, pc, pw, pd, work, full)
     nfev += 1
     if recompute_jac:
-        _jacobian_into(J, t + h, Xn, fn, omega, kinds, pp, pr, pc, pw, pd, work, Xs, fs,
-                       atol, rtol)
+        _jacobian_into(J, t + h, Xn, fn, omega, kinds, pp, pr, pc, pw, pd, work, full, Xs,
+                       fs, atol, rtol)
         nfev += n
         st[_CUR_JAC] = 1.0
     else:
@@ -606,8 +638,8 @@ _DP_E = np.array([71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 /
 
 
 @jit
-def _dopri5_step(t, X, f, h, Xn, fn, K, ks, omega, kinds, pp, pr, pc, pw, pd, work, rtol,
-                 atol):
+def _dopri5_step(t, X, f, h, Xn, fn, K, ks, omega, kinds, pp, pr, pc, pw, pd, work, full,
+                 rtol, atol):
     """One Dormand-Prince 5(4) step (FSAL) from ``(t, X)`` with ``f = f(t, X)``.
 
     Writes the new state and its derivative into ``Xn`` and ``fn``; ``K``
@@ -623,7 +655,7 @@ def _dopri5_step(t, X, f, h, Xn, fn, K, ks, omega, kinds, pp, pr, pc, pw, pd, wo
             for m in range(s):
                 acc += _DP_A[s, m] * K[m, j]
             Xn[j] = X[j] + h * acc
-        rhs_into(ks, t + _DP_C[s] * h, Xn, omega, kinds, pp, pr, pc, pw, pd, work)
+        rhs_into(ks, t + _DP_C[s] * h, Xn, omega, kinds, pp, pr, pc, pw, pd, work, full)
         for j in range(n):
             K[s, j] = ks[j]
     # stage 7 was evaluated at the new solution (FSAL): Xn is the new state
@@ -722,6 +754,19 @@ def integrate(method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_max,
     counters : ndarray
         ``[accepted, rejected, rhs evaluations]``.
     """
+    if kinds[0] == _FILE_ROAD or kinds[1] == _FAC:
+        return _integrate(FULL, method, stops, seg_omega, t_out, X0, rtol, atol, h_init,
+                          h_max, max_steps, clip, kinds, pp, pr, pc, pw, pd, nout)
+    return _integrate(COMMON, method, stops, seg_omega, t_out, X0, rtol, atol, h_init,
+                      h_max, max_steps, clip, kinds, pp, pr, pc, pw, pd, nout)
+
+
+@jit
+def _integrate(full, method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_max,
+               max_steps, clip, kinds, pp, pr, pc, pw, pd, nout):
+    """:func:`integrate`, compiled once for each value of ``full`` (:data:`FULL`,
+    :data:`COMMON`)."""
+    literally(full)
     n = X0.size
     nrec = t_out.size
     T = np.empty(nrec)
@@ -747,7 +792,7 @@ def integrate(method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_max,
     breach_t = math.nan
     breach_step = 0
     counters = np.zeros(3, dtype=np.int64)
-    worst, idx = funnel_ratio(t, X, kinds, pc)
+    worst, idx = _funnel_ratio(t, X, kinds, pc, full)
     if worst >= 1.0:
         # Theorem 1's initial condition fails
         breach_t = t
@@ -757,7 +802,7 @@ def integrate(method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_max,
                 worst, counters
     tol_t = 1e-12 * max(1.0, abs(stops[-1]))
     while k < nrec and t_out[k] <= t + tol_t:
-        outputs_into(y, t, X, seg_omega[0], kinds, pp, pr, pc, pw, pd, work)
+        outputs_into(y, t, X, seg_omega[0], kinds, pp, pr, pc, pw, pd, work, full)
         _record(T, Y, XS, k, t_out[k], X, y)
         k += 1
     n_acc = 0
@@ -770,9 +815,9 @@ def integrate(method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_max,
     st, J, LUr, LUc, pivr, pivc, Q, y_old, B, scale, ZE, Xs, fs, fr, dr, fc, dc = \
         _radau_work(n)
     if method == 4:
-        rhs_into(f, t, X, seg_omega[0], kinds, pp, pr, pc, pw, pd, work)
-        _jacobian_into(J, t, X, f, seg_omega[0], kinds, pp, pr, pc, pw, pd, work, Xs, fs,
-                       atol, rtol)
+        rhs_into(f, t, X, seg_omega[0], kinds, pp, pr, pc, pw, pd, work, full)
+        _jacobian_into(J, t, X, f, seg_omega[0], kinds, pp, pr, pc, pw, pd, work, full, Xs,
+                       fs, atol, rtol)
         st[_CUR_JAC] = 1.0
     newton_tol = max(10.0 * 2.220446049250313e-16 / rtol, min(0.03, rtol ** 0.5))
     t_prev = t
@@ -781,7 +826,7 @@ def integrate(method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_max,
     for i in range(stops.size - 1):
         t_end = stops[i + 1]
         om = seg_omega[i]
-        rhs_into(f, t, X, om, kinds, pp, pr, pc, pw, pd, work)
+        rhs_into(f, t, X, om, kinds, pp, pr, pc, pw, pd, work, full)
         nfev += 1
         while t < t_end:
             span = t_end - t
@@ -811,12 +856,12 @@ def integrate(method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_max,
                     acc, h_next, nf = _radau_attempt(
                         t, X, f, hs, Xn, fn, st, J, LUr, LUc, pivr, pivc, Q, y_old, B,
                         scale, ZE, Xs, fs, fr, dr, fc, dc, rtol, atol, newton_tol, om,
-                        kinds, pp, pr, pc, pw, pd, work)
+                        kinds, pp, pr, pc, pw, pd, work, full)
                     nfev += nf
                     err = 0.0 if acc else 2.0
                 else:
                     err = _dopri5_step(t, X, f, hs, Xn, fn, K, ks, om, kinds, pp, pr, pc,
-                                       pw, pd, work, rtol, atol)
+                                       pw, pd, work, full, rtol, atol)
                     nfev += 6
                 ok = _finite(Xn) and math.isfinite(err)
             if ok and err <= 1.0:
@@ -836,14 +881,15 @@ def integrate(method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_max,
                 while k < nrec and t_out[k] <= t + tol_t:
                     if t_out[k] >= t - tol_t:
                         om_k = seg_omega[i + 1] if t == t_end else om
-                        outputs_into(y, t, X, om_k, kinds, pp, pr, pc, pw, pd, work)
+                        outputs_into(y, t, X, om_k, kinds, pp, pr, pc, pw, pd, work, full)
                         _record(T, Y, XS, k, t_out[k], X, y)
                     else:
                         _hermite_into(xs, t_prev, X_prev, f_prev, t, X, f, t_out[k])
-                        outputs_into(y, t_out[k], xs, om, kinds, pp, pr, pc, pw, pd, work)
+                        outputs_into(y, t_out[k], xs, om, kinds, pp, pr, pc, pw, pd, work,
+                                     full)
                         _record(T, Y, XS, k, t_out[k], xs, y)
                     k += 1
-                r, idx = funnel_ratio(t, X, kinds, pc)
+                r, idx = _funnel_ratio(t, X, kinds, pc, full)
                 if r > worst:
                     worst = r
                 if r >= 1.0 and breach_step == 0:
@@ -863,7 +909,7 @@ def integrate(method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_max,
                 else:
                     h = hs * max(0.1, 0.9 * (1.0 / err) ** (1.0 / order))
                 if fixed or h < 1e-13 * max(1.0, abs(t)):
-                    r, idx = funnel_ratio(t, X, kinds, pc)
+                    r, idx = _funnel_ratio(t, X, kinds, pc, full)
                     status = NONFINITE if fixed else STEP_UNDERFLOW
                     step_index = idx
                     t_event = t

@@ -204,11 +204,13 @@ def road_acceleration(t, zr_dot, kind, p):
     """
     if kind == 0:
         return -p[0] * zr_dot
+    amp, p1 = p[0], p[1]  # read before the branch (see ppfctl._jit)
     if kind == 1:
-        w = 2.0 * math.pi * p[1] / p[2]
-        return p[0] * w * w * math.cos(w * t) if 0.0 <= t <= p[2] / p[1] else 0.0
-    w = 2.0 * math.pi * p[1]
-    return -p[0] * w * w * math.sin(w * t)
+        length = p[2]
+        w = 2.0 * math.pi * p1 / length
+        return amp * w * w * math.cos(w * t) if 0.0 <= t <= length / p1 else 0.0
+    w = 2.0 * math.pi * p1
+    return -amp * w * w * math.sin(w * t)
 
 
 @jit
