@@ -37,7 +37,8 @@ __all__ = [
     "proposed_block", "passive_output", "passive_block", "FAC_OUTPUTS",
     "FAC_PPF_OUTPUTS", "fac_params", "pack_fac", "fac_nstates", "fac_basis", "fac_funnel",
     "fac_law", "fac_update", "fac_output", "fac_block",
-    "HELD_OUTPUTS", "held_params", "pack_held", "unpack_held", "held_force", "held_output", "held_block",
+    "HELD_OUTPUTS", "held_params", "pack_held", "unpack_held", "held_force", "held_output",
+    "held_block",
 ]
 
 #: Measured signals every feedback controller receives.
@@ -88,7 +89,7 @@ def pack_proposed(params: Mapping, prefix: str = "controller") -> np.ndarray:
     return np.array(head, dtype=float)
 
 
-@jit
+@jit(inline=True)  # on the engine's per-step path (see ppfctl._jit)
 def _saturate(force, u_max):
     """``force`` limited to ``[-u_max, u_max]`` (``u_max = 0``: no limit); a NaN
     (a breached funnel) stays NaN so that the breach is still seen."""
@@ -116,7 +117,7 @@ def _step(t, e, p, i):
     return xi, transform(xi, dl, du, p[C_EXACT] != 0.0)
 
 
-@jit
+@jit(inline=True)  # on the engine's per-step path (see ppfctl._jit)
 def proposed_law(t, u, p):
     """Eq. (13)-(18) as a tuple of scalars (the kernel of :func:`proposed_output`).
 
@@ -169,30 +170,34 @@ def proposed_output(t, x, u, p):
 
 
 @jit
+def _wall_ratio(xi, dl, du):
+    """:math:`\\xi/\\delta_U` for positive and :math:`-\\xi/\\delta_L` for negative
+    :math:`\\xi` (a breach is >= 1); NaN (a step after a breached one) is inf."""
+    r = xi / du if xi >= 0 else -xi / dl
+    return math.inf if math.isnan(r) else r
+
+
+@jit(inline=True)  # on the engine's per-step path (see ppfctl._jit)
 def proposed_xi(t, u, p):
     """Unclipped ``(xi1, xi2, xi3)`` relative to their bounds, for breach checks.
 
-    Returns ``r_i = xi_i / delta_U`` for positive and ``xi_i / delta_L`` for
-    negative :math:`\\xi_i`, so that a breach is ``r_i >= 1``; a step after a
-    breached one is NaN.
+    Returns the tuple ``(r_1, r_2, r_3)`` with ``r_i = xi_i / delta_U`` for
+    positive and ``xi_i / delta_L`` for negative :math:`\\xi_i`, so that a
+    breach is ``r_i >= 1``; a step after a breached one is inf.
     """
     z1 = u[0] - u[2]
     z2 = u[1] - u[3]
-    r = np.empty(3)
+    exact = p[C_EXACT] != 0.0
     xi1, dl, du = _funnel_xi(t, z1 - u[4], p, 0)
-    r[0] = xi1 / du if xi1 >= 0 else -xi1 / dl
-    u1 = -p[C_K1] * transform(xi1, dl, du, p[C_EXACT] != 0.0)
+    r1 = _wall_ratio(xi1, dl, du)
+    u1 = -p[C_K1] * transform(xi1, dl, du, exact)
     xi2, dl, du = _funnel_xi(t, z2 - u[5] - u1, p, 1)
-    r[1] = xi2 / du if xi2 >= 0 else -xi2 / dl
-    u2 = -p[C_K2] * transform(xi2, dl, du, p[C_EXACT] != 0.0)
+    r2 = _wall_ratio(xi2, dl, du)
+    u2 = -p[C_K2] * transform(xi2, dl, du, exact)
     if p[C_U2_EQ16] != 0.0:
         u2 = u2 / p[C_THETA]
     xi3, dl, du = _funnel_xi(t, u[1] - u2, p, 2)
-    r[2] = xi3 / du if xi3 >= 0 else -xi3 / dl
-    for i in range(3):
-        if math.isnan(r[i]):
-            r[i] = math.inf
-    return r
+    return r1, r2, _wall_ratio(xi3, dl, du)
 
 
 def proposed_block(params: ControllerParams | None = None, theta: float = 1 / 240.0,
@@ -530,7 +535,7 @@ def unpack_held(p: np.ndarray, prefix: str = "controller") -> dict:
     return {f"{prefix}.{k}": float(v) for k, v in zip(_HELD_KEYS, p)}
 
 
-@jit
+@jit(inline=True)  # on the engine's per-step path (see ppfctl._jit)
 def held_force(t, p):
     """Applied force on a sample interval: the zero-order-held command through
     the first-order lag :math:`\\dot F = 2\\pi f_a (u_k - F)`.
@@ -540,9 +545,10 @@ def held_force(t, p):
     no state and no stiffness to the integrated loop; without a lag (rate 0)
     :math:`F = u_k`. ``p`` is :func:`pack_held`'s vector.
     """
-    if p[H_RATE] <= 0.0:
-        return p[H_U]
-    return p[H_U] + (p[H_F0] - p[H_U]) * math.exp(-p[H_RATE] * (t - p[H_T0]))
+    t0, u, f0, rate = p[H_T0], p[H_U], p[H_F0], p[H_RATE]  # read before the branch
+    if rate <= 0.0:
+        return u
+    return u + (f0 - u) * math.exp(-rate * (t - t0))
 
 
 @jit

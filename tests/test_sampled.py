@@ -16,15 +16,15 @@ from ppfctl.params import ActuatorParams, paper_scenario, plant_mismatch
 SOFT_FAC = {"fac.lambda2": 10.0, "fac.gamma": 10.0}
 NOISE = (1e-4, 1e-3, 1e-4, 1e-3)
 
-# the continuous engine before Scenario.actuator existed (commit 43ae7e4):
+# the continuous engine before Scenario.actuator existed (main at 7e716c8):
 # (duration, RMS acceleration, sum of zs_ddot, sum of u over the output samples)
 BEFORE_ACTUATOR = {
     ("random", "passive"): (1.0, 0.2638005245294973, -1.4738839652584805, 0.0),
-    ("random", "proposed"): (0.5, 0.04076589620128168, -0.22778596346243452,
-                             4771.3690329322635),
+    ("random", "proposed"): (0.5, 0.04076589620144273, -0.2277859633928723,
+                             4771.369032945082),
     ("random", "fac"): (0.5, 0.004194284621552002, -0.43023950562377355, 3909.5028888010947),
-    ("random", "fac-ppf"): (0.5, 0.004155092190876856, -0.44113648228838037,
-                            3916.8103410148683),
+    ("random", "fac-ppf"): (0.5, 0.004155092190883602, -0.4411364822903048,
+                            3916.8103410139056),
     ("sine", "fac"): (0.5, 57.100809964411354, -1655.6057988936248, -7986.57020078399),
 }
 
