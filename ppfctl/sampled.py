@@ -211,7 +211,8 @@ def _control_stepper(scn, rtol, atol, h_max, output_dt, ts):
         tt = np.concatenate(([t0] * first, to, [t1] * last))
         tt[0], tt[-1] = t0, t1
         resp = control.input_output_response(
-            sys, tt, 0.0, X, params=unpack_held(pc), solve_ivp_method="RK45", solve_ivp_kwargs=kw, return_x=True)
+            sys, tt, 0.0, X, params=unpack_held(pc), solve_ivp_method="RK45",
+            solve_ivp_kwargs=kw, return_x=True)
         keep = slice(first, tt.size - last)
         Y = np.atleast_2d(resp.outputs)
         XS = np.atleast_2d(resp.states)
