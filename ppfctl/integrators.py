@@ -35,7 +35,7 @@ import numpy as np
 
 from ._jit import jit, literally
 from .controllers import (F_CLIP, F_PPF_ON, F_RHO, fac_funnel, fac_law, fac_update_into,
-                          proposed_law, proposed_xi)
+                          held_force, proposed_law, proposed_xi)
 from .plant import plant_accelerations, plant_output_into
 from .reference import R_BASE, reference_acceleration
 from .roads import (bump_road, disturbance, random_road_rate, road_acceleration, sine_road,
@@ -45,14 +45,15 @@ __all__ = ["ROAD_KINDS", "CONTROLLER_KINDS", "METHODS", "COMMON", "FULL", "rhs",
            "outputs_into", "funnel_ratio", "integrate"]
 
 ROAD_KINDS = {"random": 0, "bump": 1, "sine": 2, "file": 3}
-# the FAC with PPF is the FAC's kernel with its funnel switched on in the packed vector
-CONTROLLER_KINDS = {"passive": 0, "proposed": 1, "fac": 2, "fac-ppf": 2}
+# the FAC with PPF is the FAC's kernel with its funnel switched on in the packed vector;
+# "held" is a sampled-data controller's command between two samples (ppfctl.sampled)
+CONTROLLER_KINDS = {"passive": 0, "proposed": 1, "fac": 2, "fac-ppf": 2, "held": 3}
 METHODS = {"ros23": 0, "dopri5": 1, "rk4": 2, "euler": 3, "radau": 4}
 
 #: Values of the ``full`` argument of the per-step functions, a compile-time
 #: constant (``numba.literally``): ``FULL`` compiles every road and
 #: controller; ``COMMON`` only the random, bump and sine roads with the
-#: passive or proposed controller, whose code then makes no out-of-line call
+#: passive, proposed or held controller, whose code then makes no out-of-line call
 #: that takes an array, so it keeps no reference counts (see
 #: :mod:`ppfctl._jit`): 2-3x faster per step.
 COMMON, FULL = 0, 1
@@ -93,9 +94,11 @@ def _fac_force(t, X, road_kind, pc, work):
 
 @jit(inline=True)
 def _force(t, X, road_kind, ctrl_kind, pc, work, full):
-    """The controller's force (passive: 0)."""
+    """The controller's force (passive: 0; held: the sampled command through the lag)."""
     if ctrl_kind == 1:
         return proposed_law(t, X, pc)[0]
+    if ctrl_kind == 3:
+        return held_force(t, pc)
     if full == FULL:
         if ctrl_kind == 2:
             return _fac_force(t, X, road_kind, pc, work)
@@ -197,7 +200,7 @@ def outputs_into(y, t, X, omega, kinds, pp, pr, pc, pw, pd, work, full):
             y[14 + n_c] = v
             n_c += 1
     else:
-        y[14] = 0.0
+        y[14] = held_force(t, pc) if ctrl_kind == 3 else 0.0
         n_c = 1
     if full == FULL:
         if ctrl_kind == 2:  # overwrites the zero force
