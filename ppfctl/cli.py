@@ -1,4 +1,4 @@
-"""Command-line interface: ``ppfctl simulate``, ``sweep``, ``prove``, ``verify`` and ``reproduce``.
+"""Command-line interface: ``ppfctl simulate``, ``sweep``, ``prove``, ``verify``, ``reproduce`` and ``tune``.
 
 Every invalid value is reported on one line naming the flag or parameter and
 the rule, with exit status 2, before anything is simulated or written.
@@ -71,6 +71,23 @@ def _keyvalue(text):
     return key.strip(), value.strip()
 
 
+def _params_arg(parser) -> None:
+    parser.add_argument("--params", default="paper", metavar="FILE",
+                        help="controller parameters of the proposed controller: 'paper' "
+                             "(the printed sets, default), 'tuned' (the shipped random-road "
+                             "preset) or a params.json of ppfctl tune; --set overrides it")
+
+
+def _params(args) -> dict:
+    """The overrides of ``--params`` (checked: a bad file is a one-line error)."""
+    from .params import load_params
+
+    try:
+        return load_params(args.params)
+    except ValueError as exc:
+        raise UsageError(f"--params: {exc}") from None
+
+
 def _out_dir(path: str) -> str:
     """Create `path` if needed and check it is a writable folder, before any run."""
     if os.path.exists(path) and not os.path.isdir(path):
@@ -110,6 +127,7 @@ def build_parser() -> argparse.ArgumentParser:
                    metavar="KEY=VALUE", help="override a parameter by dotted key, "
                    "e.g. plant.m_s=250, controller.k1=0.02, road.n_z=1e-3 (repeatable)")
     s.add_argument("--x0", type=_x0, metavar="x1,x2,x3,x4", help="plant initial state")
+    _params_arg(s)
     s.add_argument("--engine", choices=ENGINES, default="default")
     s.add_argument("--method", choices=_METHODS, default="auto")
     s.add_argument("--rtol", type=_positive_float("--rtol"), default=1e-6)
@@ -158,6 +176,7 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("--set", type=_keyvalue, action="append", default=[],
                    metavar="KEY=VALUE")
     v.add_argument("--x0", type=_x0, metavar="x1,x2,x3,x4")
+    _params_arg(v)
     v.add_argument("--force", action="store_true",
                    help="simulate even when Theorem 1's initial condition fails")
     v.add_argument("--json", action="store_true")
@@ -173,6 +192,49 @@ def build_parser() -> argparse.ArgumentParser:
                    help="horizon of every run (default: the paper's)")
     r.add_argument("--docs", metavar="DIR",
                    help="also write DIR/reproducibility.md and its figures (the docs page)")
+    _params_arg(r)
+
+    t = sub.add_parser("tune", help="search the proposed controller's gains and funnels")
+    t.add_argument("--scenario", default="random", metavar="ROADS",
+                   help="road(s) tuned on together, comma-separated: random, bump, sine")
+    t.add_argument("--speeds", metavar="LIST",
+                   help="speeds [km/h] (default 20,40,60,100 with a random road, else 40)")
+    t.add_argument("--seeds", metavar="RANGE", help="random-road seeds tuned on "
+                   "(default 0:3)")
+    t.add_argument("--holdout", default="100:104", metavar="RANGE",
+                   help="held-out random-road seeds of the comparison (default 100:104)")
+    t.add_argument("--duration", type=_positive_float("--duration"), default=10.0,
+                   metavar="S", help="horizon of each search run (default 10 s)")
+    t.add_argument("--verify-duration", type=_positive_float("--verify-duration"),
+                   metavar="S", help="horizon of the verification and comparison "
+                   "(default: the paper's, 50 s random, 10 s bump/sine)")
+    t.add_argument("--budget", type=int, default=200, metavar="N",
+                   help="candidates to evaluate (default 200)")
+    t.add_argument("--seed", type=_seed, default=0, metavar="SEED",
+                   help="seed of the search (default 0)")
+    t.add_argument("--popsize", type=int, default=5, metavar="N",
+                   help="population per searched quantity (default 5)")
+    t.add_argument("--metric", default="rms_acc", metavar="NAME",
+                   help="minimised: rms_acc (RMS acceleration) or rms_acc_wk (ISO 2631 a_w)")
+    t.add_argument("--tyre-limit", type=_positive_float("--tyre-limit"), default=0.95)
+    t.add_argument("--deflection-limit", type=_positive_float("--deflection-limit"),
+                   default=0.08, metavar="M")
+    t.add_argument("--funnel-limit", type=_positive_float("--funnel-limit"), default=0.95)
+    t.add_argument("--force-limit", default="3000", metavar="N",
+                   help="actuator force limit [N], or none (default 3000)")
+    t.add_argument("--fix", type=_keyvalue, action="append", default=[],
+                   metavar="NAME=VALUE", help="hold a searched quantity (K1..K3, w1..w3, "
+                   "r, l) at a value (repeatable)")
+    t.add_argument("--bound", type=_keyvalue, action="append", default=[],
+                   metavar="NAME=LO:HI", help="other bounds of a searched quantity")
+    t.add_argument("--verify-top", type=int, default=3, metavar="N",
+                   help="best feasible candidates tried over the full horizon (default 3)")
+    t.add_argument("--workers", type=int, metavar="N",
+                   help="local worker processes (default: all cores)")
+    t.add_argument("--scheduler", metavar="ADDRESS",
+                   help="Dask scheduler, e.g. tcp://10.0.0.5:8786 (needs ppfctl[dask])")
+    t.add_argument("--out", required=True, metavar="DIR")
+    t.add_argument("--no-progress", action="store_true")
     return p
 
 
@@ -213,7 +275,7 @@ def _cmd_simulate(args) -> int:
         raise UsageError(f"--method {args.method} needs --step S (a fixed step size)")
     scn = resolve_scenario(_scenario_for(args), duration=args.duration, seed=args.seed,
                            x0=args.x0, disturbance=True if args.disturbance else None,
-                           overrides=dict(args.set))
+                           overrides=_params(args) | dict(args.set))
     if args.out:
         _out_dir(args.out)
     result = simulate(scn, args.controller, engine=args.engine, method=args.method,
@@ -322,7 +384,7 @@ def _cmd_verify(args) -> int:
     if args.seed is not None and args.scenario != "random":
         raise UsageError(f"--seed is only used with --scenario random, not {args.scenario}")
     scn = resolve_scenario(args.scenario, speed_kmh=args.speed, duration=args.duration,
-                           seed=args.seed, x0=args.x0, overrides=dict(args.set))
+                           seed=args.seed, x0=args.x0, overrides=_params(args) | dict(args.set))
     ic = initial_conditions(scn) if args.controller == "proposed" else []
     failed = [r for r in ic if not r["holds"]]
     if failed and not args.force:
@@ -363,12 +425,13 @@ def _cmd_reproduce(args) -> int:
         targets = list(REPRODUCE_TARGETS)
     if args.seeds < 1:
         raise UsageError(f"--seeds = {args.seeds} is invalid: must be >= 1")
+    params = _params(args)
     out = _out_dir(args.out)
     docs = _out_dir(args.docs) if args.docs else None
     bar = tqdm(total=plan(targets, args.seeds), desc="reproduce", unit="step",
                file=sys.stderr, disable=args.json and not sys.stderr.isatty())
     results = reproduce(targets, out, seeds=args.seeds, duration=args.duration,
-                        progress=lambda: bar.update(1), docs_dir=docs)
+                        progress=lambda: bar.update(1), docs_dir=docs, params=params)
     bar.close()
     path = os.path.join(out, "report.md")
     if args.json:
@@ -380,13 +443,118 @@ def _cmd_reproduce(args) -> int:
     return 0
 
 
+def _problem_from(args):
+    """The :class:`~ppfctl.tune.TuneProblem` of ``ppfctl tune``'s flags (checked)."""
+    from .sweep import parse_range
+    from .tune import Limits, SearchSpace, TuneProblem
+
+    roads = tuple(r.strip() for r in args.scenario.split(",") if r.strip())
+    speeds = parse_range(args.speeds, "--speeds") if args.speeds else None
+    if args.seeds is not None and "random" not in roads:
+        raise UsageError(f"--seeds is only used with a random road, not --scenario "
+                         f"{args.scenario}")
+    seeds = parse_range(args.seeds, "--seeds", integer=True) if args.seeds else \
+        ((0, 1, 2, 3) if "random" in roads else (0,))
+    force = args.force_limit.strip()
+    try:
+        force_limit = None if force.lower() == "none" else float(force)
+    except ValueError:
+        raise UsageError(f"--force-limit = {force!r} is invalid: must be a number of newtons "
+                         "or none") from None
+    fixed = {}
+    for key, value in args.fix:
+        try:
+            fixed[key] = float(value)
+        except ValueError:
+            raise UsageError(f"--fix {key} = {value!r} is invalid: must be a number") from None
+    bounds = {}
+    for key, value in args.bound:
+        lo, sep, hi = value.partition(":")
+        try:
+            bounds[key] = (float(lo), float(hi))
+        except ValueError:
+            raise UsageError(f"--bound {key} = {value!r} is invalid: must be LO:HI") from None
+    for flag, v in (("--budget", args.budget), ("--popsize", args.popsize),
+                    ("--verify-top", args.verify_top)):
+        if v < 1:
+            raise UsageError(f"{flag} = {v} is invalid: must be an integer >= 1")
+    if args.workers is not None and args.workers < 1:
+        raise UsageError(f"--workers = {args.workers} is invalid: must be >= 1")
+    try:
+        limits = Limits(tyre_load=args.tyre_limit, deflection=args.deflection_limit,
+                        funnel=args.funnel_limit, force=force_limit)
+        return TuneProblem(scenarios=roads, speeds_kmh=speeds, seeds=seeds,
+                           duration=args.duration, metric=args.metric, limits=limits,
+                           space=SearchSpace(fixed=fixed, bounds=bounds))
+    except ValueError as exc:
+        raise UsageError(_tune_flag(str(exc))) from None
+
+
+_TUNE_FLAGS = (("limits.tyre_load", "--tyre-limit"), ("limits.deflection", "--deflection-limit"),
+               ("limits.funnel", "--funnel-limit"), ("limits.force", "--force-limit"),
+               ("scenario", "--scenario"), ("speeds", "--speeds"), ("seeds", "--seeds"),
+               ("duration", "--duration"), ("metric", "--metric"), ("fix", "--fix"),
+               ("bound", "--bound"), ("holdout", "--holdout"), ("out", "--out"),
+               ("verify_duration", "--verify-duration"))
+
+
+def _tune_flag(msg: str) -> str:
+    """`msg` naming the flag of ``ppfctl tune`` instead of the field behind it."""
+    for name, flag in _TUNE_FLAGS:
+        if msg.startswith(name + " "):
+            return flag + msg[len(name):]
+    return msg
+
+
+def _cmd_tune(args) -> int:
+    import shlex
+
+    from .sweep import parse_range
+    from .tune import check_tune_args, tune
+
+    problem = _problem_from(args)
+    holdout = parse_range(args.holdout, "--holdout", integer=True)
+    if args.scheduler:
+        try:
+            import distributed  # noqa: F401  (checked before any run)
+        except ImportError:
+            raise UsageError("--scheduler needs Dask: python -m pip install 'ppfctl[dask]'")
+    command = "ppfctl " + shlex.join(sys.argv[1:] if args.argv is None else args.argv)
+    try:
+        check_tune_args(problem, args.out, holdout=holdout,
+                        verify_duration=args.verify_duration)
+    except ValueError as exc:
+        raise UsageError(_tune_flag(str(exc))) from None
+    try:
+        res = tune(problem, args.out, budget=args.budget, seed=args.seed,
+                   popsize=args.popsize, holdout=holdout,
+                   verify_duration=args.verify_duration, verify_top=args.verify_top,
+                   workers=args.workers, scheduler=args.scheduler,
+                   progress=not args.no_progress, command=command)
+    except KeyboardInterrupt:
+        print("ppfctl: interrupted; finished runs are in "
+              f"{os.path.join(args.out, 'runs.jsonl')}: run the same command to resume",
+              file=sys.stderr)
+        return 130
+    with open(res.files["comparison.md"]) as fh:
+        print(fh.read())
+    feasible = sum(c.feasible for c in res.candidates)
+    print(f"{len(res.candidates)} candidates ({feasible} feasible), {res.n_simulated} runs "
+          f"simulated, {res.n_reused} taken from the log, {res.wall_time_s:.0f} s; best set: "
+          f"{res.files['params.json']}"
+          + ("" if res.verified else " (NOT feasible over the full horizon)"))
+    return 0
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``ppfctl`` console script."""
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
+        args.argv = None if argv is None else list(argv)
         return {"simulate": _cmd_simulate, "sweep": _cmd_sweep, "prove": _cmd_prove,
-                "verify": _cmd_verify, "reproduce": _cmd_reproduce}[args.command](args)
+                "verify": _cmd_verify, "reproduce": _cmd_reproduce,
+                "tune": _cmd_tune}[args.command](args)
     except ValueError as exc:  # UsageError included
         msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         print(f"ppfctl: error: {msg}", file=sys.stderr)

@@ -83,19 +83,27 @@ class RunCache:
     progress : callable, optional
         Called once per request (simulated or served from the cache), so a
         progress bar advances by the plan of :func:`plan`.
+    params : mapping, optional
+        Controller overrides of every proposed run (``--params``, e.g.
+        :func:`ppfctl.params.preset`); default: the printed sets.
     """
 
     def __init__(self, duration: float | None = None,
-                 progress: Callable[[], None] | None = None) -> None:
+                 progress: Callable[[], None] | None = None,
+                 params: Mapping[str, Any] | None = None) -> None:
         self.duration = duration
         self.progress = progress
+        self.params = dict(params or {})
         self._runs: dict = {}
 
     def get(self, road: str, controller: str, speed_kmh: float | None = None,
             seed: int | None = None, disturbance: bool = False,
             overrides: Mapping[str, Any] | None = None, **options) -> SimulationResult:
-        """The run of :func:`~ppfctl.simulate.simulate` with these arguments."""
-        ov = dict(overrides or {})
+        """The run of :func:`~ppfctl.simulate.simulate` with these arguments.
+
+        The cache's `params` apply to the proposed controller, under `overrides`.
+        """
+        ov = (self.params if controller == "proposed" else {}) | dict(overrides or {})
         key = (road, controller, speed_kmh, seed, disturbance,
                tuple(sorted(ov.items())), tuple(sorted(options.items())))
         if key not in self._runs:
@@ -583,7 +591,8 @@ def _check_targets(targets: Iterable[str]) -> list[str]:
 def reproduce(targets: Iterable[str] = ("all",), out_dir: str | os.PathLike = "ppfctl-reproduction",
               seeds: int = 10, duration: float | None = None,
               progress: Callable[[], None] | None = None,
-              docs_dir: str | os.PathLike | None = None) -> dict:
+              docs_dir: str | os.PathLike | None = None,
+              params: Mapping[str, Any] | None = None) -> dict:
     """Regenerate Sec. 4: tables, figures, readings, FAC study, report.
 
     Parameters
@@ -601,6 +610,10 @@ def reproduce(targets: Iterable[str] = ("all",), out_dir: str | os.PathLike = "p
     docs_dir : path-like, optional
         Also write the report as ``reproducibility.md`` there, its figures
         under ``reproduction/``.
+    params : mapping, optional
+        Controller overrides for the proposed runs of the tables and figures
+        (``ppfctl reproduce --params tuned``); the readings grid and the gain
+        sweep always study the printed set.
 
     Returns
     -------
@@ -615,7 +628,7 @@ def reproduce(targets: Iterable[str] = ("all",), out_dir: str | os.PathLike = "p
         raise ValueError(f"seeds = {seeds!r} is invalid: must be an integer >= 1")
     out_dir = os.fspath(out_dir)
     os.makedirs(out_dir, exist_ok=True)
-    runs = RunCache(duration, progress)
+    runs = RunCache(duration, progress, params)
     seed = 0
     results: dict = {}
     figures: dict = {}
@@ -627,7 +640,9 @@ def reproduce(targets: Iterable[str] = ("all",), out_dir: str | os.PathLike = "p
         elif t.startswith("fig"):
             figures[t], results[t] = _figures(t, runs, out_dir, seed)
         elif t == "readings":
-            results["readings"] = readings_table(runs=runs)
+            # readings are one-factor changes of the printed set, whatever --params says
+            results["readings"] = readings_table(
+                runs=RunCache(duration, progress) if params else runs)
             results["gain_sweep"] = gain_sweep(progress=runs.tick)
         elif t == "fac":
             results["fac_tuning"] = fac_tuning(
@@ -636,6 +651,8 @@ def reproduce(targets: Iterable[str] = ("all",), out_dir: str | os.PathLike = "p
             fac = runs.get("random", "fac", 100.0, seed)
             results["fac_limit"] = {"reference_rms": tracking_limit(fac),
                                     "fac_rms": fac.metrics["rms_acc"]}
+    if params:
+        results["params"] = dict(params)
     results["conclusion"] = conclusion(results)
     write_report(out_dir, results, figures)
     if docs_dir is not None:
@@ -775,6 +792,11 @@ def write_report(out_dir: str | os.PathLike, results: Mapping[str, Any],
              "the row-pair reading; eq. (56) with V in m/s and unit-variance noise held "
              "0.01 s, the same sequence (seed 0) at every speed; Table 5's disturbance as "
              "a sprung-mass acceleration; the FAC with the FLS of `FACParams`.", ""]
+    if results.get("params"):
+        parts += ["The proposed controller's runs of the tables and figures use the "
+                  "parameter overrides `" + json.dumps(results["params"]) + "` (--params), "
+                  "not the printed sets; the readings and the gain sweep use the printed "
+                  "set.", ""]
     if results.get("conclusion"):
         parts += ["## Conclusion", ""] + [f"- {c}" for c in results["conclusion"]] + [""]
     parts += ["## Tables", ""]

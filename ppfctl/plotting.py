@@ -16,7 +16,7 @@ from .comfort import (WK_TABLE3, acceleration_psd, linear_quarter_car,  # noqa: 
                       linear_reference, transmissibility, wk_filter, wk_sos)
 
 __all__ = ["plot_run", "plot_runs", "plot_mass_sweep", "plot_tracking", "plot_psd",
-           "plot_transmissibility", "plot_bode", "plot_weighting"]
+           "plot_transmissibility", "plot_bode", "plot_weighting", "plot_tradeoff"]
 
 _PANELS = (("zs_ddot", "sprung acc. [m/s$^2$]"), ("z1", "deflection $z_1$ [m]"),
            ("tyre_load_ratio", "tyre-load ratio"), ("u", "force $u$ [N]"))
@@ -315,3 +315,49 @@ def plot_weighting(path: str | os.PathLike, fs: float = 1000.0, *,
     axes[0].loglog(tab_f, tab_w, "k.", label="ISO 2631-1 Table 3")
     axes[1].semilogx(f, 100 * (np.abs(h) / analog - 1), lw=1.0)
     return _save_spectra(fig, axes, ("$|W_k|$", "digital error [%]"), path, title)
+
+
+def plot_tradeoff(candidates: Sequence, best, problem, path: str | os.PathLike,
+                  title: str = "") -> str:
+    """RMS acceleration against peak tyre-load ratio of a tuning's candidates.
+
+    Parameters
+    ----------
+    candidates : sequence of ppfctl.tune.Candidate
+        Every evaluated candidate; those filtered before simulation (unstable
+        at rest) have no runs and are counted in the legend only.
+    best : ppfctl.tune.Candidate
+        The chosen set (star).
+    problem : ppfctl.tune.TuneProblem
+        For the limit line, the metric and the road shown (the fastest speed of
+        the first road: the seed-mean metric there).
+    path : path-like
+        PNG file to write.
+    title : str
+        Figure title.
+    """
+    road = problem.scenarios[0]
+    group = f"{road} {max(v for n, v, _ in problem.cases() if n == road):g}"
+    simulated = [c for c in candidates if c.assessment.get("worst") and group in c.rms]
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for feasible, style in ((False, dict(c="0.6", marker="x", s=14, label="infeasible")),
+                            (True, dict(c="tab:blue", marker="o", s=18, label="feasible"))):
+        pts = [(c.assessment["worst"]["tyre_load"], c.rms[group]) for c in simulated
+               if c.feasible == feasible and np.isfinite(c.rms[group])]
+        if pts:
+            ax.scatter(*zip(*pts), **style)
+    if group in best.rms and best.assessment.get("worst"):
+        ax.scatter([best.assessment["worst"]["tyre_load"]], [best.rms[group]], marker="*",
+                   s=160, c="tab:red", zorder=5, label="chosen")
+    ax.axvline(problem.limits.tyre_load, color="k", ls="--", lw=1,
+               label=f"tyre-load limit {problem.limits.tyre_load:g}")
+    skipped = len(candidates) - len(simulated)
+    if skipped:
+        ax.plot([], [], " ", label=f"{skipped} not simulated (unstable at rest)")
+    ax.set_yscale("log")
+    ax.set_xlabel("peak tyre-load ratio over the tuning runs (eq. 4)")
+    ax.set_ylabel(f"{problem.metric} at {group} km/h [m/s$^2$]")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    return _save(fig, path, title or f"Tuning: {len(candidates)} candidates, "
+                 f"{sum(c.feasible for c in candidates)} feasible")

@@ -210,7 +210,12 @@ class SweepGrid:
 
 
 def run_one(spec: dict) -> dict:
-    """Simulate one run of a grid and return its result row (no time series)."""
+    """Simulate one run of a grid and return its result row (no time series).
+
+    `spec` is a dict of :meth:`SweepGrid.runs`; an optional ``"attributes"``
+    entry names further :class:`~ppfctl.simulate.SimulationResult` attributes
+    to copy into the row (``("worst_funnel_ratio",)`` for :mod:`ppfctl.tune`).
+    """
     from .simulate import simulate
 
     kw = {"speed_kmh": spec["speed_kmh"], "duration": spec["duration"],
@@ -227,6 +232,8 @@ def run_one(spec: dict) -> dict:
     fb = r.funnel_breach or {}
     row.update(completed=r.completed, t_end=r.t_end, breach_signal=fb.get("signal", ""),
                breach_time=fb.get("time", ""), wall_time_s=r.metrics["wall_time_s"])
+    for name in spec.get("attributes", ()):
+        row[name] = getattr(r, name)
     return row
 
 
