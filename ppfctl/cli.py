@@ -203,6 +203,8 @@ def build_parser() -> argparse.ArgumentParser:
                    "(default 0:3)")
     t.add_argument("--holdout", default="100:104", metavar="RANGE",
                    help="held-out random-road seeds of the comparison (default 100:104)")
+    t.add_argument("--compare-speeds", metavar="LIST",
+                   help="speeds of the verification and comparison (default: --speeds)")
     t.add_argument("--duration", type=_positive_float("--duration"), default=10.0,
                    metavar="S", help="horizon of each search run (default 10 s)")
     t.add_argument("--verify-duration", type=_positive_float("--verify-duration"),
@@ -514,6 +516,11 @@ def _cmd_tune(args) -> int:
 
     problem = _problem_from(args)
     holdout = parse_range(args.holdout, "--holdout", integer=True)
+    compare = parse_range(args.compare_speeds, "--compare-speeds") \
+        if args.compare_speeds else None
+    if compare and not all(math.isfinite(v) and v > 0 for v in compare):
+        raise UsageError(f"--compare-speeds = {args.compare_speeds!r} is invalid: must be "
+                         "speeds > 0")
     if args.scheduler:
         try:
             import distributed  # noqa: F401  (checked before any run)
@@ -529,6 +536,7 @@ def _cmd_tune(args) -> int:
         res = tune(problem, args.out, budget=args.budget, seed=args.seed,
                    popsize=args.popsize, holdout=holdout,
                    verify_duration=args.verify_duration, verify_top=args.verify_top,
+                   compare_speeds=compare,
                    workers=args.workers, scheduler=args.scheduler,
                    progress=not args.no_progress, command=command)
     except KeyboardInterrupt:

@@ -507,12 +507,17 @@ class TuneProblem:
         """The paper's scenario of each road (their initial states matter to :func:`decode`)."""
         return [paper_scenario(n) for n in self.scenarios]
 
-    def cases(self, seeds: Sequence[int] | None = None) -> list[tuple[str, float, int]]:
-        """``(road, speed, seed)`` of every run of a candidate (`seeds`: other random seeds)."""
+    def cases(self, seeds: Sequence[int] | None = None,
+              speeds: Sequence[float] | None = None) -> list[tuple[str, float, int]]:
+        """``(road, speed, seed)`` of every run of a candidate.
+
+        `seeds` and `speeds` replace the tuning seeds and speeds (held-out runs).
+        """
         seeds = self.seeds if seeds is None else tuple(seeds)
+        speeds_kmh = self.speeds_kmh if speeds is None else tuple(float(v) for v in speeds)
         out = []
         for n in self.scenarios:
-            speeds = (paper_scenario(n).road.speed_kmh,) if n == "sine" else self.speeds_kmh
+            speeds = (paper_scenario(n).road.speed_kmh,) if n == "sine" else speeds_kmh
             for v in speeds:
                 out.extend((n, v, s) for s in (seeds if n == "random" else (0,)))
         return out
@@ -918,7 +923,8 @@ def _verify_best(ev: _Evaluator, finalists: list[Candidate], duration: float
     return finalists[k], full[k], False
 
 
-def _verification(ev: _Evaluator, overrides: Mapping, duration: float) -> list[dict]:
+def _verification(ev: _Evaluator, overrides: Mapping, duration: float,
+                  speeds: Sequence[float]) -> list[dict]:
     """:func:`~ppfctl.verify.verify` of the best set on each road and speed (first seed)."""
     from .simulate import simulate
     from .verify import verify
@@ -926,7 +932,7 @@ def _verification(ev: _Evaluator, overrides: Mapping, duration: float) -> list[d
     out = []
     seed = ev.problem.seeds[0]
     seen = set()
-    for road, speed, s in ev.problem.cases():
+    for road, speed, s in ev.problem.cases(speeds=speeds):
         if (road, speed) in seen:
             continue
         seen.add((road, speed))
@@ -955,10 +961,10 @@ def _mean_std(v: Sequence[float]) -> tuple[float, float]:
 
 
 def _comparison(ev: _Evaluator, overrides: Mapping, duration: float,
-                holdout: Sequence[int], aim: float) -> dict:
+                holdout: Sequence[int], speeds: Sequence[float], aim: float) -> dict:
     """Passive, paper, tuned and FAC on held-out roads: RMS, reductions, margins."""
     p = ev.problem
-    cases = p.cases(holdout)
+    cases = p.cases(holdout, speeds)
     sets = {"passive": ("passive", {}), "paper": ("proposed", {}),
             "tuned": ("proposed", overrides), "fac": ("fac", {})}
     specs = [_spec(ctrl, c, duration, ov) for ctrl, ov in sets.values() for c in cases]
@@ -1113,7 +1119,8 @@ def _write_candidates(path: str, cands: Sequence[Candidate]) -> None:
 
 def tune(problem: TuneProblem, out_dir: str | os.PathLike, *, budget: int = 200,
          seed: int = 0, popsize: int = 5, holdout: Sequence[int] = (100, 101, 102, 103, 104),
-         verify_duration: float | None = None, verify_top: int = 3, aim: float = 0.8,
+         verify_duration: float | None = None, verify_top: int = 3,
+         compare_speeds: Sequence[float] | None = None, aim: float = 0.8,
          workers: int | None = None, scheduler: Any = None, progress: bool = True,
          command: str | None = None) -> TuneResult:
     """Search the proposed controller's gains and funnels; verify, compare and write the best.
@@ -1143,6 +1150,11 @@ def tune(problem: TuneProblem, out_dir: str | os.PathLike, *, budget: int = 200,
     verify_top : int
         Feasible search candidates tried, best first, over the full horizon;
         the first that keeps every constraint there is the result.
+    compare_speeds : sequence of float, optional
+        Speeds of the verification and the comparison (default: the tuning
+        speeds). Tuning on the extreme speeds and comparing on all saves
+        time: the fraction of passive hardly depends on the speed, and the
+        constraints bind at the highest.
     aim : float
         Reduction against passive (0.8 = 80 %) the comparison checks on every
         held-out seed and speed.
@@ -1184,6 +1196,8 @@ def tune(problem: TuneProblem, out_dir: str | os.PathLike, *, budget: int = 200,
         _fail("aim", aim, "a fraction in (0, 1)")
     holdout, verify_duration = check_tune_args(problem, out_dir, holdout=holdout,
                                                verify_duration=verify_duration)
+    compare_speeds = problem.speeds_kmh if compare_speeds is None else \
+        TuneProblem(speeds_kmh=compare_speeds).speeds_kmh
 
     os.makedirs(out_dir, exist_ok=True)
     with open(os.path.join(out_dir, "tune.json"), "w") as fh:
@@ -1206,8 +1220,8 @@ def tune(problem: TuneProblem, out_dir: str | os.PathLike, *, budget: int = 200,
     cands = list(ev.candidates)
     best, best_full, verified = _verify_best(ev, _finalists(cands, verify_top),
                                              verify_duration)
-    reports = _verification(ev, best.overrides, verify_duration)
-    cmp = _comparison(ev, best.overrides, verify_duration, holdout, aim)
+    reports = _verification(ev, best.overrides, verify_duration, compare_speeds)
+    cmp = _comparison(ev, best.overrides, verify_duration, holdout, compare_speeds, aim)
 
     files = {n: os.path.join(out_dir, n) for n in (
         "params.json", "verification.md", "verification.json", "comparison.md",
@@ -1219,6 +1233,7 @@ def tune(problem: TuneProblem, out_dir: str | os.PathLike, *, budget: int = 200,
                                "ratios": best_full.ratios, "worst": best_full.assessment["worst"],
                                "reason": best_full.assessment["reason"]},
               "verified": verified, "problem": problem.to_dict(), "budget": budget,
+              "holdout": list(holdout), "compare_speeds": list(compare_speeds),
               "seed": seed, "popsize": popsize, "candidates": len(cands),
               "feasible_candidates": sum(c.feasible for c in cands),
               "search_wall_time_s": search_s}

@@ -1,0 +1,394 @@
+"""Tests of :mod:`ppfctl.tune`, the ``--params`` presets and ``ppfctl tune``.
+
+The searches here are tiny (one road, sub-second horizons, a handful of
+candidates); nothing asserts a timing.
+"""
+import json
+import math
+import os
+
+import numpy as np
+import pytest
+
+import ppfctl.sweep
+from ppfctl.cli import main
+from ppfctl.params import load_params, paper_scenario, preset
+from ppfctl.tune import (CONSTRAINTS, SPACE, XI0, Limits, RunLog, SearchSpace, TuneProblem,
+                         assess, decode, encode, prescreen, tune)
+from ppfctl.verify import initial_conditions
+
+VALUES = dict(K1=10.0, K2=1e3, K3=1e4, w1=0.05, w2=10.0, w3=100.0, r=2.0, l=1.5)
+
+# a search of two quantities on one road for one second: cheap, and it finds
+# feasible and infeasible candidates alike
+TINY = dict(speeds_kmh=(100.0,), seeds=(0,), duration=0.4,
+            space=SearchSpace(fixed={"K1": 10.0, "K2": 1e3, "w1": 0.05, "w2": 10.0,
+                                     "r": 1.0, "l": 1.0}))
+TINY_RUN = dict(budget=6, popsize=3, holdout=(7,), verify_duration=0.4, workers=1,
+                progress=False)
+
+
+def _row(**kw):
+    """A run row of ppfctl.sweep.run_one that keeps every default limit."""
+    row = dict(scenario="random", speed_kmh=100.0, seed=0, completed=True, t_end=10.0,
+               breach_signal="", breach_time="", max_tyre_load_ratio=0.5,
+               max_deflection=0.04, worst_funnel_ratio=0.5, max_force=1000.0)
+    row.update(kw)
+    return row
+
+
+def _listing(root):
+    return sorted(os.path.relpath(os.path.join(d, f), root)
+                  for d, dirs, files in os.walk(root) for f in dirs + files)
+
+
+# --------------------------------------------------------------------------
+# encoding and decoding
+# --------------------------------------------------------------------------
+@pytest.mark.parametrize("reading", [{}, {"controller.transform": "exact"},
+                                     {"controller.u2_form": "remark4"}])
+def test_decode_encode_round_trip(reading):
+    scn = paper_scenario("random").with_overrides(reading)
+    tuned = scn.with_overrides(decode(VALUES, [scn]))
+    back = encode(tuned.controller, scn.theta_nominal)
+    assert set(back) == {d.name for d in SPACE}
+    for k, v in VALUES.items():
+        assert math.isclose(back[k], v, rel_tol=1e-12), k
+
+
+def test_decoded_gains_are_the_linear_gains():
+    """eps ~ 2 xi near zero, so u1 = -k1 eps1 ~ -K1 e1 for a small error."""
+    from ppfctl.closedloop import loop_params
+    from ppfctl.controllers import pack_proposed, proposed_law
+
+    scn = paper_scenario("random")
+    tuned = scn.with_overrides(decode(VALUES, [scn]))
+    pc = pack_proposed(loop_params("proposed", tuned))
+    e1 = 1e-7
+    out = proposed_law(100.0, np.array([e1, 0, 0, 0, 0, 0.0]), pc)
+    assert math.isclose(out[1], -VALUES["K1"] * e1, rel_tol=1e-6)
+
+
+def test_search_space_round_trip_and_fixing():
+    space = SearchSpace(fixed={"r": 1.0})
+    assert "r" not in space.names and len(space.names) == len(SPACE) - 1
+    x = space.x_of(VALUES)
+    values = space.values(x)
+    assert values["r"] == 1.0
+    assert all(math.isclose(values[k], VALUES[k], rel_tol=1e-12) for k in space.names)
+    lo, hi = space.log_bounds()[space.names.index("K3")]
+    assert (lo, hi) == (2.0, 6.0)
+    with pytest.raises(ValueError, match="fix = 'Q' is invalid"):
+        SearchSpace(fixed={"Q": 1.0})
+    with pytest.raises(ValueError, match="leaving at least one"):
+        SearchSpace(fixed={d.name: 1.0 for d in SPACE})
+    with pytest.raises(ValueError, match="bound K1"):
+        SearchSpace(bounds={"K1": (3.0, 1.0)})
+
+
+@pytest.mark.parametrize("road", ["bump", "sine"])
+def test_decode_meets_theorem1_initial_condition_by_construction(road):
+    """From x(0) = [0.06, 0, 0, 0] every step starts at |xi_i(0)| <= XI0."""
+    scn = paper_scenario(road)
+    ov = decode(VALUES, [scn])
+    assert ov["controller.ppf1.rho0"] == pytest.approx(0.06 / XI0)
+    rows = initial_conditions(scn.with_overrides(ov))
+    assert all(r["holds"] for r in rows)
+    assert all(abs(r["xi0"]) <= XI0 + 1e-12 for r in rows)
+
+
+def test_encode_rejects_what_it_cannot_represent():
+    with pytest.raises(ValueError, match="controller.ppf1 .* symmetric"):
+        encode(paper_scenario("bump").controller, 1 / 240)
+    # the printed random set has symmetric funnels with three different rates
+    with pytest.raises(ValueError, match="one rate shared"):
+        encode(paper_scenario("random").controller, 1 / 240)
+
+
+# --------------------------------------------------------------------------
+# constraints
+# --------------------------------------------------------------------------
+def test_printed_random_set_is_infeasible_and_why():
+    """Unstable at rest (the 13.8 Hz wheel-hop mode), and xi3 leaves its funnel."""
+    why = prescreen({}, [paper_scenario("random")])
+    assert why.startswith("unstable at rest: eigenvalue +0.87")
+    assert "13.8 Hz" in why
+    row = ppfctl.sweep.run_one({"run_id": 0, "controller": "proposed", "scenario": "random",
+                                "speed_kmh": 100.0, "seed": 0, "params": {},
+                                "duration": 6.0, "disturbance": False, "output_dt": 1e-3,
+                                "attributes": ("worst_funnel_ratio",)})
+    a = assess([row], Limits(), 6.0)
+    assert not a["feasible"] and not a["completed"]
+    assert a["reason"].startswith("xi3 breached its funnel at t = 4.6")
+    assert a["worst"]["funnel"] >= 0.999 and a["margin"]["funnel"] < 0
+
+
+def test_printed_bump_and_sine_sets_fail_theorem1():
+    for road in ("bump", "sine"):
+        assert prescreen({}, [paper_scenario(road)]) == \
+            f"Theorem 1's initial condition fails at step 2 ({road} road)"
+
+
+def test_assess_known_cases():
+    ok = assess([_row(), _row(speed_kmh=20.0)], Limits(), 10.0)
+    assert ok["feasible"] and ok["violation"] == 0 and ok["reason"] == ""
+    assert ok["margin"]["tyre_load"] == pytest.approx(1 - 0.5 / 0.95)
+    assert set(ok["worst"]) == set(CONSTRAINTS)
+    for kw, name in (({"max_tyre_load_ratio": 0.96}, "tyre_load"),
+                     ({"max_deflection": 0.09}, "deflection"),
+                     ({"worst_funnel_ratio": 0.97}, "funnel"),
+                     ({"max_force": 3100.0}, "force")):
+        a = assess([_row(), _row(**kw)], Limits(), 10.0)
+        assert not a["feasible"] and a["reason"].startswith(name)
+        assert a["margin"][name] < 0 < a["violation"]
+    # no force limit: a large force is allowed
+    assert assess([_row(max_force=1e5)], Limits(force=None), 10.0)["feasible"]
+    # nothing simulated (the initial state outside a funnel)
+    a = assess([_row(completed=False, t_end=0.0, breach_signal="xi2", breach_time=0.0,
+                     max_tyre_load_ratio=None)], Limits(), 10.0)
+    assert not a["feasible"] and a["worst"]["tyre_load"] == math.inf
+
+
+@pytest.mark.parametrize("kw, match", [
+    ({"tyre_load": 0.0}, "limits.tyre_load"), ({"force": -1.0}, "limits.force"),
+    ({"funnel": 1.2}, "limits.funnel"), ({"deflection": math.nan}, "limits.deflection")])
+def test_limits_validation(kw, match):
+    with pytest.raises(ValueError, match=match):
+        Limits(**kw)
+
+
+@pytest.mark.parametrize("kw, match", [
+    ({"scenarios": ("random", "random")}, "scenario"), ({"scenarios": ("gravel",)}, "scenario"),
+    ({"speeds_kmh": (0.0,)}, "speeds"), ({"seeds": (-1,)}, "seeds"),
+    ({"scenarios": ("bump",), "seeds": (1,)}, "seeds"), ({"duration": 0.0}, "duration"),
+    ({"metric": "vdv"}, "metric")])
+def test_problem_validation(kw, match):
+    with pytest.raises(ValueError, match=match):
+        TuneProblem(**kw)
+
+
+def test_problem_cases_of_a_road_set():
+    p = TuneProblem(scenarios=("random", "bump", "sine"), speeds_kmh=(20, 100), seeds=(0, 1))
+    assert p.cases() == [("random", 20.0, 0), ("random", 20.0, 1), ("random", 100.0, 0),
+                         ("random", 100.0, 1), ("bump", 20.0, 0), ("bump", 100.0, 0),
+                         ("sine", 40.0, 0)]
+    assert p.cases((9,))[0] == ("random", 20.0, 9)
+
+
+# --------------------------------------------------------------------------
+# the resumable log and the search
+# --------------------------------------------------------------------------
+def test_run_log_survives_a_partial_line(tmp_path):
+    path = tmp_path / "runs.jsonl"
+    log = RunLog(path)
+    spec = {"controller": "passive", "scenario": "random", "speed_kmh": 20.0, "seed": 0,
+            "duration": 1.0, "params": {"controller.k1": 0.1}, "output_dt": 1e-3,
+            "disturbance": False}
+    log.add(spec, {"rms_acc": 0.1 + 1e-17, "completed": True})
+    with open(path, "a") as fh:
+        fh.write('{"key": "half a line')
+    again = RunLog(path)
+    assert len(again) == 1 and again.get(spec) == {"rms_acc": 0.1, "completed": True}
+    assert again.get(dict(spec, seed=1)) is None
+
+
+def test_second_tune_simulates_nothing(tmp_path, monkeypatch):
+    """Same arguments, same folder: every run comes from the log."""
+    problem = TuneProblem(**TINY)
+    first = tune(problem, tmp_path, **TINY_RUN)
+    assert first.n_simulated > 0
+    n_lines = sum(1 for _ in open(first.files["runs.jsonl"]))
+    calls = []
+    real = ppfctl.sweep.run_one
+    monkeypatch.setattr(ppfctl.sweep, "run_one", lambda spec: calls.append(spec) or real(spec))
+    second = tune(problem, tmp_path, **TINY_RUN)
+    assert calls == [] and second.n_simulated == 0
+    assert second.n_reused == first.n_simulated + first.n_reused
+    assert sum(1 for _ in open(first.files["runs.jsonl"])) == n_lines
+    assert [c.objective for c in second.candidates] == [c.objective for c in first.candidates]
+    assert second.best.overrides == first.best.overrides
+    # a larger budget retraces the first generation from the log, then goes on
+    third = tune(problem, tmp_path, **(TINY_RUN | {"budget": 12}))
+    assert [c.overrides for c in third.candidates[:6]] == \
+        [c.overrides for c in first.candidates[:6]]
+    assert len(third.candidates) == 12 and third.n_simulated > 0
+
+
+def test_a_folder_of_another_problem_is_refused(tmp_path):
+    tune(TuneProblem(**TINY), tmp_path, **TINY_RUN)
+    before = {p: os.path.getmtime(tmp_path / p) for p in _listing(tmp_path)}
+    with pytest.raises(ValueError, match="another problem .*differs in duration"):
+        tune(TuneProblem(**(TINY | {"duration": 0.5})), tmp_path, **TINY_RUN)
+    assert {p: os.path.getmtime(tmp_path / p) for p in _listing(tmp_path)} == before
+
+
+@pytest.mark.parametrize("kw, match", [({"budget": 0}, "budget"), ({"holdout": (0,)}, "holdout"),
+                                       ({"verify_duration": -1.0}, "verify_duration"),
+                                       ({"aim": 1.5}, "aim")])
+def test_tune_bad_arguments_write_nothing(tmp_path, kw, match):
+    out = tmp_path / "out"
+    with pytest.raises(ValueError, match=match):
+        tune(TuneProblem(**TINY), out, **(TINY_RUN | kw))
+    assert not out.exists()
+
+
+# --------------------------------------------------------------------------
+# presets and --params
+# --------------------------------------------------------------------------
+def test_presets():
+    assert preset("paper") == {}
+    tuned = preset("tuned")
+    scn = paper_scenario("random").with_overrides(tuned)
+    assert scn.controller != paper_scenario("random").controller
+    assert all(k.startswith("controller.") for k in tuned)
+    from importlib import resources
+    record = json.loads(resources.files("ppfctl").joinpath("data/tuned_random.json")
+                        .read_text())
+    assert record["command"].startswith("ppfctl tune ")
+    assert record["overrides"] == tuned
+    # the shipped set keeps Theorem 1's initial condition and is stable at rest
+    assert prescreen(tuned, [paper_scenario("random")]) == ""
+    with pytest.raises(ValueError, match="preset = 'best' is invalid"):
+        preset("best")
+
+
+def test_load_params_errors(tmp_path):
+    bad = tmp_path / "bad.json"
+    bad.write_text("{not json")
+    with pytest.raises(ValueError, match="not JSON"):
+        load_params(str(bad))
+    bad.write_text('{"controller.k1": 1}')
+    with pytest.raises(ValueError, match="'overrides' object"):
+        load_params(str(bad))
+    bad.write_text('{"overrides": {"controller.k9": 1}}')
+    with pytest.raises(ValueError, match="unknown parameter 'controller.k9'"):
+        load_params(str(bad))
+    with pytest.raises(ValueError, match="an existing file"):
+        load_params(str(tmp_path / "missing.json"))
+
+
+def _run(capsys, argv):
+    code = main(argv)
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+@pytest.mark.parametrize("command", ["simulate", "verify"])
+def test_params_tuned_and_file_accepted(tmp_path, capsys, command):
+    path = tmp_path / "params.json"
+    path.write_text(json.dumps({"overrides": preset("tuned")}))
+    road = ["--road", "random"] if command == "simulate" else ["--scenario", "random"]
+    outs = {}
+    for spec in ("tuned", str(path), "paper"):
+        code, out, err = _run(capsys, [command, *road, "--speed", "100", "--duration", "0.3",
+                                       "--params", spec, "--json"])
+        assert code == 0, err
+        outs[spec] = json.loads(out.strip().splitlines()[-1])
+    for v in outs.values():  # simulate's summary carries its wall time
+        v.pop("wall_time_s", None)
+    assert outs["tuned"] == outs[str(path)]
+    assert outs["tuned"] != outs["paper"]
+    if command == "verify":  # Theorem 1's lhs is min(delta) rho_10 of the tuned set
+        lhs = outs["tuned"]["initial_conditions"][0]["lhs"]
+        assert lhs == pytest.approx(preset("tuned")["controller.ppf1.rho0"])
+
+
+def test_params_set_wins_over_params(capsys):
+    code, out, err = _run(capsys, ["verify", "--scenario", "random", "--duration", "0.2",
+                                   "--params", "tuned", "--set", "controller.ppf1.rho0=0.07",
+                                   "--json"])
+    assert code == 0, err
+    assert json.loads(out)["initial_conditions"][0]["lhs"] == pytest.approx(0.07)
+
+
+def test_run_cache_applies_params_to_the_proposed_runs_only():
+    from ppfctl.experiments import RunCache
+
+    runs = RunCache(duration=0.1, params=preset("tuned"))
+    assert runs.get("random", "proposed").scenario.controller.k3 == \
+        preset("tuned")["controller.k3"]
+    assert runs.get("random", "proposed", overrides={"controller.k3": 1.0}) \
+        .scenario.controller.k3 == 1.0
+
+
+# --------------------------------------------------------------------------
+# the command line
+# --------------------------------------------------------------------------
+@pytest.mark.parametrize("argv, names", [
+    (["--budget", "0"], ["--budget"]),
+    (["--scenario", "gravel"], ["--scenario", "gravel"]),
+    (["--scenario", "bump", "--seeds", "0:2"], ["--seeds"]),
+    (["--speeds", "-3"], ["--speeds"]),
+    (["--seeds", "a:b"], ["--seeds"]),
+    (["--metric", "vdv"], ["--metric", "vdv"]),
+    (["--fix", "Q=1"], ["--fix", "Q"]),
+    (["--fix", "K1=abc"], ["--fix", "K1"]),
+    (["--bound", "K1=3:1"], ["--bound", "K1"]),
+    (["--tyre-limit", "0"], ["--tyre-limit"]),
+    (["--funnel-limit", "1.5"], ["--funnel-limit"]),
+    (["--force-limit", "abc"], ["--force-limit"]),
+    (["--seeds", "0:3", "--holdout", "2:5"], ["--holdout", "disjoint"]),
+    (["--duration", "nan"], ["--duration"]),
+    (["--workers", "0"], ["--workers"]),
+])
+def test_tune_bad_input(tmp_path, capsys, argv, names):
+    out = tmp_path / "out"
+    code, stdout, err = _run(capsys, ["tune", *argv, "--out", str(out)])
+    assert code == 2
+    lines = err.rstrip("\n").split("\n")
+    assert len(lines) == 1 and lines[0].startswith("ppfctl: error: "), err
+    for n in names:
+        assert n in lines[0]
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("command", [
+    ["simulate", "--duration", "0.1"], ["verify", "--duration", "0.1"],
+    ["reproduce", "table3", "--duration", "0.1"]])
+def test_bad_params_is_one_line(tmp_path, capsys, command):
+    out = tmp_path / "out"
+    extra = ["--out", str(out)] if command[0] == "reproduce" else []
+    code, _, err = _run(capsys, [*command, *extra, "--params", str(tmp_path / "nope.json")])
+    assert code == 2
+    assert err.startswith("ppfctl: error: --params: params = ") and err.count("\n") == 1
+    assert not out.exists()
+
+
+def test_tiny_tune_end_to_end(tmp_path, capsys):
+    out = tmp_path / "tuned"
+    argv = ["tune", "--speeds", "20,100", "--seeds", "0", "--holdout", "5", "--duration", "0.5",
+            "--verify-duration", "0.5", "--budget", "10", "--seed", "3", "--workers", "1",
+            "--fix", "r=1", "--fix", "l=1", "--no-progress", "--out", str(out)]
+    code, stdout, err = _run(capsys, argv)
+    assert code == 0, err
+    assert "| random | 100 |" in stdout and "candidates" in stdout
+    for name in ("params.json", "verification.md", "verification.json", "comparison.md",
+                 "comparison.json", "candidates.csv", "tradeoff.png", "runs.jsonl",
+                 "tune.json"):
+        assert (out / name).stat().st_size > 0, name
+    record = json.loads((out / "params.json").read_text())
+    assert record["command"] == "ppfctl " + " ".join(argv)
+    assert record["values"]["r"] == 1.0 and record["values"]["l"] == 1.0
+    overrides = load_params(str(out / "params.json"))
+    assert overrides == record["overrides"]
+    cmp = json.loads((out / "comparison.json").read_text())
+    assert [r["speed_kmh"] for r in cmp["rows"]] == [20.0, 100.0]
+    assert cmp["rows"][0]["seeds"] == [5]
+    assert {"passive", "paper", "tuned", "fac", "tuned_reduction"} <= set(cmp["rows"][0])
+    reports = json.loads((out / "verification.json").read_text())
+    assert [r["speed_kmh"] for r in reports] == [20.0, 100.0]
+    n_candidates = sum(1 for _ in open(out / "candidates.csv")) - 1
+    assert 5 <= n_candidates <= 10
+    # the written set runs as --params FILE
+    code, stdout, err = _run(capsys, ["simulate", "--duration", "0.2", "--params",
+                                      str(out / "params.json"), "--json"])
+    assert code == 0, err
+
+
+def test_docstring_examples():
+    import doctest
+
+    import ppfctl.tune
+
+    result = doctest.testmod(ppfctl.tune, optionflags=doctest.ELLIPSIS)
+    assert result.failed == 0
