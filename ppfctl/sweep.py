@@ -212,15 +212,17 @@ class SweepGrid:
 def run_one(spec: dict) -> dict:
     """Simulate one run of a grid and return its result row (no time series).
 
-    `spec` is a dict of :meth:`SweepGrid.runs`; an optional ``"attributes"``
-    entry names further :class:`~ppfctl.simulate.SimulationResult` attributes
-    to copy into the row (``("worst_funnel_ratio",)`` for :mod:`ppfctl.tune`).
+    `spec` is a dict of :meth:`SweepGrid.runs`. Optional entries:
+    ``"attributes"`` names further :class:`~ppfctl.simulate.SimulationResult`
+    attributes to copy into the row (``("worst_funnel_ratio",)`` for
+    :mod:`ppfctl.tune`), ``"options"`` more keyword arguments of
+    :func:`~ppfctl.simulate.simulate` (``{"max_steps": 100000}``).
     """
     from .simulate import simulate
 
     kw = {"speed_kmh": spec["speed_kmh"], "duration": spec["duration"],
           "disturbance": spec["disturbance"], "overrides": spec["params"],
-          "output_dt": spec["output_dt"]}
+          "output_dt": spec["output_dt"], **spec.get("options", {})}
     if spec["scenario"] == "random":
         kw["seed"] = spec["seed"]
     r = simulate(spec["scenario"], spec["controller"], **kw)

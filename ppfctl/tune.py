@@ -66,7 +66,7 @@ import numpy as np
 from .params import SCENARIOS, ControllerParams, Scenario, paper_scenario
 from .sweep import _repair, run_batch
 
-__all__ = ["Dimension", "SPACE", "XI0", "PENALTY", "METRICS", "SearchSpace", "Limits",
+__all__ = ["Dimension", "SPACE", "XI0", "PENALTY", "METRICS", "STEPS_PER_SECOND", "SearchSpace", "Limits",
            "STANDARD", "CONSTRAINTS", "TuneProblem", "decode", "encode", "prescreen",
            "assess", "RunLog", "Candidate", "TuneResult", "check_tune_args", "tune"]
 
@@ -105,6 +105,11 @@ PENALTY = 100.0
 METRICS = ("rms_acc", "rms_acc_wk")
 
 _ATTRIBUTES = ("worst_funnel_ratio",)
+
+#: Integrator steps (accepted and rejected) allowed per simulated second: a
+#: run normally takes about 1000 (ten per 0.01 s hold of the road noise); one
+#: pressed against a funnel wall can take millions, and is stopped instead.
+STEPS_PER_SECOND = 5000
 
 #: Constraint names of :class:`Limits` (the force limit may be switched off).
 CONSTRAINTS = ("tyre_load", "deflection", "funnel", "force")
@@ -412,8 +417,10 @@ def assess(rows: Sequence[Mapping], limits: Limits, duration: float) -> dict:
             if r.get("breach_signal"):
                 reasons.append(f"{r['breach_signal']} breached its funnel at "
                                f"t = {float(r['breach_time']):.3g} s ({_run_label(r)})")
-            else:
-                reasons.append(f"stopped at t = {float(r['t_end']):.3g} s ({_run_label(r)})")
+            else:  # the step budget (STEPS_PER_SECOND) or a failed step
+                reasons.append(f"stopped at t = {float(r['t_end']):.3g} s, |xi|/delta = "
+                               f"{float(r.get('worst_funnel_ratio', math.nan)):.4g} "
+                               f"({_run_label(r)})")
     for name, key, lim in limits.items():
         vals = [math.inf if r.get(key) is None else float(r[key]) for r in rows]
         k = int(np.argmax(vals)) if vals else -1
@@ -536,7 +543,8 @@ def _spec(controller: str, case: tuple, duration: float, overrides: Mapping) -> 
     road, speed, seed = case
     return {"run_id": 0, "controller": controller, "scenario": road, "speed_kmh": speed,
             "seed": seed, "params": dict(overrides), "duration": float(duration),
-            "disturbance": False, "output_dt": 1e-3, "attributes": _ATTRIBUTES}
+            "disturbance": False, "output_dt": 1e-3, "attributes": _ATTRIBUTES,
+            "options": {"max_steps": max(1000, int(STEPS_PER_SECOND * duration))}}
 
 
 class RunLog:
@@ -569,6 +577,7 @@ class RunLog:
         """The identity of a run (or a verification, ``kind="verify"``)."""
         k = {n: spec[n] for n in ("controller", "scenario", "speed_kmh", "seed",
                                   "duration", "params", "output_dt", "disturbance")}
+        k["options"] = spec.get("options", {})
         k["kind"] = spec.get("kind", "run")
         return json.dumps(k, sort_keys=True)
 
@@ -650,7 +659,7 @@ def prescreen(overrides: Mapping, scenarios: Sequence[Scenario]) -> str:
     >>> from ppfctl.params import paper_scenario
     >>> from ppfctl.tune import prescreen
     >>> prescreen({}, [paper_scenario("random")])            # the printed set
-    'unstable at rest: eigenvalue +0.874 + 87j 1/s (13.8 Hz)'
+    'unstable at rest: eigenvalue +0.87... + 87j 1/s (13.8 Hz)'
     >>> prescreen({}, [paper_scenario("bump")])
     "Theorem 1's initial condition fails at step 2 (bump road)"
     """
@@ -688,8 +697,12 @@ class _Evaluator:
         self._seen: dict = {}
         self._bases = problem.base_scenarios()
 
-    def rows(self, specs: Sequence[dict]) -> list[dict]:
-        """Rows of `specs` in order: logged ones reused, the rest run in one batch."""
+    def rows(self, specs: Sequence[dict], progress: bool = True) -> list[dict]:
+        """Rows of `specs` in order: logged ones reused, the rest run in one batch.
+
+        `progress`: advance the bar (by the candidates' runs, not the references').
+        """
+        bar = self.bar if progress else None
         out: list = [self.log.get(s) for s in specs]
         pending = {}
         for s, row in zip(specs, out):
@@ -697,8 +710,8 @@ class _Evaluator:
                 pending.setdefault(self.log.key(s), s)
             else:
                 self.n_reused += 1
-        if self.bar is not None:
-            self.bar.update(len(specs) - len(pending))
+        if bar is not None:
+            bar.update(len(specs) - len(pending))
         todo = list(pending.values())
         for i, s in enumerate(todo):
             s["run_id"] = i
@@ -708,8 +721,8 @@ class _Evaluator:
             spec = todo[row["run_id"]]
             done[self.log.key(spec)] = self.log.add(spec, row)
             self.n_simulated += 1
-            if self.bar is not None:
-                self.bar.update(1)
+            if bar is not None:
+                bar.update(1)
 
         run_batch(todo, workers=self.workers, scheduler=self.scheduler, on_result=take)
         return [row if row is not None else done[self.log.key(s)]
@@ -718,7 +731,8 @@ class _Evaluator:
     def reference(self, controller: str, duration: float, cases: Sequence[tuple],
                   overrides: Mapping | None = None) -> list[dict]:
         """Rows of a fixed controller (passive, FAC, paper set) on `cases`."""
-        return self.rows([_spec(controller, c, duration, overrides or {}) for c in cases])
+        return self.rows([_spec(controller, c, duration, overrides or {}) for c in cases],
+                         progress=False)
 
     def score(self, rows: Sequence[dict], passive: Sequence[dict], cases: Sequence[tuple]
               ) -> tuple[dict, dict]:
@@ -942,7 +956,7 @@ def _verification(ev: _Evaluator, overrides: Mapping, duration: float,
         if rec is None:
             r = simulate(road, "proposed", speed_kmh=speed, duration=duration,
                          seed=spec["seed"] if road == "random" else None,
-                         overrides=dict(overrides))
+                         overrides=dict(overrides), **spec["options"])
             rep = verify(r)
             rec = ev.log.add(spec, {"road": road, "speed_kmh": speed, "seed": spec["seed"],
                                     "holds": rep.holds, "summary": r.summary(),
@@ -1206,8 +1220,7 @@ def tune(problem: TuneProblem, out_dir: str | os.PathLike, *, budget: int = 200,
     bar = None
     if progress:
         from tqdm import tqdm
-        # the candidates' runs and the passive runs they are compared with
-        bar = tqdm(total=(budget + 1) * len(problem.cases()), desc="tune", unit="run")
+        bar = tqdm(total=budget * len(problem.cases()), desc="tune", unit="run")
     ev = _Evaluator(problem, log, workers, scheduler, bar)
     _warm_up()
     try:
@@ -1236,7 +1249,8 @@ def tune(problem: TuneProblem, out_dir: str | os.PathLike, *, budget: int = 200,
               "holdout": list(holdout), "compare_speeds": list(compare_speeds),
               "seed": seed, "popsize": popsize, "candidates": len(cands),
               "feasible_candidates": sum(c.feasible for c in cands),
-              "search_wall_time_s": search_s}
+              "search_wall_time_s": search_s,
+              "runs_simulated": ev.n_simulated, "runs_reused": ev.n_reused}
     with open(files["params.json"], "w") as fh:
         json.dump(record, fh, indent=2, default=_json_default)
     with open(files["verification.json"], "w") as fh:

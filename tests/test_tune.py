@@ -6,13 +6,14 @@ candidates); nothing asserts a timing.
 import json
 import math
 import os
+import sys
 
 import numpy as np
 import pytest
 
-import ppfctl.sweep
 from ppfctl.cli import main
 from ppfctl.params import load_params, paper_scenario, preset
+from ppfctl.sweep import run_one
 from ppfctl.tune import (CONSTRAINTS, SPACE, XI0, Limits, RunLog, SearchSpace, TuneProblem,
                          assess, decode, encode, prescreen, tune)
 from ppfctl.verify import initial_conditions
@@ -113,7 +114,7 @@ def test_printed_random_set_is_infeasible_and_why():
     why = prescreen({}, [paper_scenario("random")])
     assert why.startswith("unstable at rest: eigenvalue +0.87")
     assert "13.8 Hz" in why
-    row = ppfctl.sweep.run_one({"run_id": 0, "controller": "proposed", "scenario": "random",
+    row = run_one({"run_id": 0, "controller": "proposed", "scenario": "random",
                                 "speed_kmh": 100.0, "seed": 0, "params": {},
                                 "duration": 6.0, "disturbance": False, "output_dt": 1e-3,
                                 "attributes": ("worst_funnel_ratio",)})
@@ -184,11 +185,12 @@ def test_run_log_survives_a_partial_line(tmp_path):
     spec = {"controller": "passive", "scenario": "random", "speed_kmh": 20.0, "seed": 0,
             "duration": 1.0, "params": {"controller.k1": 0.1}, "output_dt": 1e-3,
             "disturbance": False}
-    log.add(spec, {"rms_acc": 0.1 + 1e-17, "completed": True})
+    row = log.add(spec, {"rms_acc": np.float64(1) / 3, "completed": np.bool_(True)})
+    assert row == {"rms_acc": 1 / 3, "completed": True}
     with open(path, "a") as fh:
         fh.write('{"key": "half a line')
     again = RunLog(path)
-    assert len(again) == 1 and again.get(spec) == {"rms_acc": 0.1, "completed": True}
+    assert len(again) == 1 and again.get(spec) == row
     assert again.get(dict(spec, seed=1)) is None
 
 
@@ -199,8 +201,9 @@ def test_second_tune_simulates_nothing(tmp_path, monkeypatch):
     assert first.n_simulated > 0
     n_lines = sum(1 for _ in open(first.files["runs.jsonl"]))
     calls = []
-    real = ppfctl.sweep.run_one
-    monkeypatch.setattr(ppfctl.sweep, "run_one", lambda spec: calls.append(spec) or real(spec))
+    # run_batch calls the module's run_one (``ppfctl.sweep`` itself is the function)
+    monkeypatch.setattr(sys.modules["ppfctl.sweep"], "run_one",
+                        lambda spec: calls.append(spec) or run_one(spec))
     second = tune(problem, tmp_path, **TINY_RUN)
     assert calls == [] and second.n_simulated == 0
     assert second.n_reused == first.n_simulated + first.n_reused
