@@ -71,6 +71,25 @@ def _keyvalue(text):
     return key.strip(), value.strip()
 
 
+def _batch_args(parser) -> None:
+    """Where the runs of ``sweep`` and ``tune`` go, and their results folder."""
+    parser.add_argument("--workers", type=int, metavar="N",
+                        help="local worker processes (default: all cores)")
+    parser.add_argument("--scheduler", metavar="ADDRESS",
+                        help="Dask scheduler, e.g. tcp://10.0.0.5:8786 (needs ppfctl[dask])")
+    parser.add_argument("--out", required=True, metavar="DIR")
+    parser.add_argument("--no-progress", action="store_true")
+
+
+def _check_scheduler(args) -> None:
+    """``--scheduler`` needs Dask: say so before any run."""
+    if args.scheduler:
+        try:
+            import distributed  # noqa: F401
+        except ImportError:
+            raise UsageError("--scheduler needs Dask: python -m pip install 'ppfctl[dask]'")
+
+
 def _params_arg(parser) -> None:
     parser.add_argument("--params", default="paper", metavar="FILE",
                         help="controller parameters of the proposed controller: 'paper' "
@@ -154,12 +173,7 @@ def build_parser() -> argparse.ArgumentParser:
     w.add_argument("--disturbance", action="store_true")
     w.add_argument("--output-dt", type=_positive_float("--output-dt"), default=1e-3,
                    metavar="S")
-    w.add_argument("--workers", type=int, metavar="N",
-                   help="local worker processes (default: all cores)")
-    w.add_argument("--scheduler", metavar="ADDRESS",
-                   help="Dask scheduler, e.g. tcp://10.0.0.5:8786 (needs ppfctl[dask])")
-    w.add_argument("--out", required=True, metavar="DIR")
-    w.add_argument("--no-progress", action="store_true")
+    _batch_args(w)
 
     pr = sub.add_parser("prove", help="check the paper's claims with SymPy")
     pr.add_argument("--json", action="store_true",
@@ -231,12 +245,7 @@ def build_parser() -> argparse.ArgumentParser:
                    metavar="NAME=LO:HI", help="other bounds of a searched quantity")
     t.add_argument("--verify-top", type=int, default=3, metavar="N",
                    help="best feasible candidates tried over the full horizon (default 3)")
-    t.add_argument("--workers", type=int, metavar="N",
-                   help="local worker processes (default: all cores)")
-    t.add_argument("--scheduler", metavar="ADDRESS",
-                   help="Dask scheduler, e.g. tcp://10.0.0.5:8786 (needs ppfctl[dask])")
-    t.add_argument("--out", required=True, metavar="DIR")
-    t.add_argument("--no-progress", action="store_true")
+    _batch_args(t)
     return p
 
 
@@ -334,11 +343,7 @@ def _cmd_sweep(args) -> int:
     from .sweep import sweep
 
     grid = _grid_from(args)
-    if args.scheduler:
-        try:
-            import distributed  # noqa: F401  (checked before any run)
-        except ImportError:
-            raise UsageError("--scheduler needs Dask: python -m pip install 'ppfctl[dask]'")
+    _check_scheduler(args)
     n = len(grid.runs())
     try:
         rows = sweep(grid, args.out, workers=args.workers, scheduler=args.scheduler,
@@ -521,11 +526,7 @@ def _cmd_tune(args) -> int:
     if compare and not all(math.isfinite(v) and v > 0 for v in compare):
         raise UsageError(f"--compare-speeds = {args.compare_speeds!r} is invalid: must be "
                          "speeds > 0")
-    if args.scheduler:
-        try:
-            import distributed  # noqa: F401  (checked before any run)
-        except ImportError:
-            raise UsageError("--scheduler needs Dask: python -m pip install 'ppfctl[dask]'")
+    _check_scheduler(args)
     command = "ppfctl " + shlex.join(sys.argv[1:] if args.argv is None else args.argv)
     try:
         check_tune_args(problem, args.out, holdout=holdout,

@@ -63,6 +63,7 @@ from typing import Any, Iterable, Mapping, Sequence
 
 import numpy as np
 
+from .experiments import _json_default
 from .params import SCENARIOS, ControllerParams, Scenario, paper_scenario
 from .sweep import _repair, run_batch
 
@@ -601,14 +602,6 @@ class RunLog:
         return self._rows[key]
 
 
-def _json_default(v):
-    if isinstance(v, (np.floating, np.integer)):
-        return v.item()
-    if isinstance(v, np.bool_):
-        return bool(v)
-    raise TypeError(f"{type(v).__name__} is not JSON serialisable")
-
-
 # --------------------------------------------------------------------------
 # Evaluation of candidates
 # --------------------------------------------------------------------------
@@ -1004,6 +997,7 @@ def _comparison(ev: _Evaluator, overrides: Mapping, duration: float,
                 row[f"{name}_min_reduction"] = float(np.min(red))
                 a = assess([by[name][i] for i in idx], p.limits, duration)
                 row[f"{name}_feasible"] = a["feasible"]
+                row[f"{name}_completed"] = a["completed"]
                 row[f"{name}_reason"] = a["reason"]
                 if name == "tuned":
                     std = assess([by[name][i] for i in idx], STANDARD, duration)
@@ -1042,14 +1036,23 @@ def _comparison_md(cmp: dict) -> str:
              "| road | speed [km/h] | passive | paper | tuned | FAC | paper red. | "
              "tuned red. (min) | FAC red. |",
              "|---|---|---|---|---|---|---|---|---|"]
+    def cell(r, name, text):  # a run that stopped early counts its simulated part only
+        return text + ("" if r[f"{name}_completed"] else "*")
+
+    def pct(v):
+        return _fmt(100 * v, ".1f") + " %"
+
     for r in cmp["rows"]:
         lines.append(
-            f"| {r['road']} | {r['speed_kmh']:g} | {_fmt(r['passive'])} | {_fmt(r['paper'])}"
-            f" | {_fmt(r['tuned'])} | {_fmt(r['fac'])} | "
-            f"{_fmt(100 * r['paper_reduction'], '.1f')} % | "
-            f"{_fmt(100 * r['tuned_reduction'], '.1f')} % "
-            f"({_fmt(100 * r['tuned_min_reduction'], '.1f')} %) | "
-            f"{_fmt(100 * r['fac_reduction'], '.1f')} % |")
+            f"| {r['road']} | {r['speed_kmh']:g} | {_fmt(r['passive'])} | "
+            f"{cell(r, 'paper', _fmt(r['paper']))} | {cell(r, 'tuned', _fmt(r['tuned']))} | "
+            f"{cell(r, 'fac', _fmt(r['fac']))} | {cell(r, 'paper', pct(r['paper_reduction']))}"
+            f" | {cell(r, 'tuned', pct(r['tuned_reduction']))} "
+            f"({pct(r['tuned_min_reduction'])}) | {cell(r, 'fac', pct(r['fac_reduction']))} |")
+    if not all(r[f"{n}_completed"] for r in cmp["rows"] for n in ("paper", "tuned", "fac")):
+        lines += ["", "\\* some runs stopped before the horizon (a funnel breach, or Theorem "
+                  "1's initial condition failed and nothing was simulated): the value covers "
+                  "the simulated part only."]
     lim = cmp["limits"]
     names = list(cmp["rows"][0]["tuned_margin_standard"])
     lines += ["", "## Constraints of the tuned set on the held-out roads", "",
