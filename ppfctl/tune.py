@@ -995,7 +995,9 @@ def _comparison(ev: _Evaluator, overrides: Mapping, duration: float,
                 red = [math.nan if v is None else 1.0 - v / b for v, b in zip(vals, base)]
                 row[f"{name}_reduction"] = float(np.mean(red))
                 row[f"{name}_min_reduction"] = float(np.min(red))
-                a = assess([by[name][i] for i in idx], p.limits, duration)
+                # the tuned set against its search limits too; every set against the aim's
+                a = assess([by[name][i] for i in idx],
+                           p.limits if name == "tuned" else STANDARD, duration)
                 row[f"{name}_feasible"] = a["feasible"]
                 row[f"{name}_completed"] = a["completed"]
                 row[f"{name}_reason"] = a["reason"]
@@ -1071,7 +1073,7 @@ def _comparison_md(cmp: dict) -> str:
         ok = r["tuned_feasible_standard"]
         lines.append(f"| {r['road']} | {r['speed_kmh']:g} | " + " | ".join(cells) + " | "
                      + ("yes" if ok else f"no: {r['tuned_reason_standard']}") + " |")
-    lines += ["", "## Paper set and FAC on the same roads", ""]
+    lines += ["", "## Paper set and FAC on the same roads (the aim's limits)", ""]
     for r in cmp["rows"]:
         for name in ("paper", "fac"):
             status = "keeps every limit" if r[f"{name}_feasible"] else r[f"{name}_reason"]
@@ -1093,23 +1095,31 @@ def _verification_md(reports: Sequence[dict], limits: Limits, duration: float) -
              "`ppfctl.verify.verify` of one full-horizon run per road and speed (the first "
              "tuning seed): Theorem 1's initial conditions, the funnels, ride safety "
              "(eq. 4-5 against their physical limits 1 and z_max), Lemma 1 and local "
-             "stability; then the tuning limits.", ""]
+             "stability; then the tuning limits. Two checks of the paper's proof fail for "
+             "every controller and are not tuning constraints: `lemma1` (Lemma 1's bound "
+             "on the unsprung acceleration is of the order of 1e-4 m/s^2) and "
+             "`u_dominates` (eq. 28 compares a force with a velocity).", ""]
     for rep in reports:
         s = rep["summary"]
+        failed = [c["id"] for c in rep["conditions"] if not c["holds"]] + \
+            [f"initial condition {c['step']}" for c in rep["initial_conditions"]
+             if not c["holds"]]
         lines += [f"## {rep['road']} road, {rep['speed_kmh']:g} km/h, seed {rep['seed']}", "",
-                  f"{'All conditions hold' if rep['holds'] else 'Some condition FAILS'}; "
-                  f"{s['message']}; RMS acceleration {_fmt(s['rms_acc'])} m/s^2.", "",
+                  ("Every condition holds" if not failed else
+                   "Fails: " + ", ".join(failed)) +
+                  f"; {s['message']}; RMS acceleration {_fmt(s['rms_acc'])} m/s^2.", "",
                   "| condition | holds | worst | limit | margin | detail |",
                   "|---|---|---|---|---|---|"]
         for ic in rep["initial_conditions"]:
             lines.append(f"| initial condition {ic['step']} | {ic['holds']} | "
                          f"{_fmt(ic['rhs'], '.4g')} | {_fmt(ic['lhs'], '.4g')} | "
                          f"{_fmt(None if ic['rhs'] is None else ic['lhs'] - ic['rhs'], '.4g')}"
-                         " | min(delta) rho0 > abs(e(0)) |")
+                         " | min(delta) rho0 > \\|e(0)\\| |")
         for c in rep["conditions"]:
+            detail = c["detail"].replace("|", "\\|")  # a bar would split the table cell
             lines.append(f"| {c['id']} | {c['holds']} | {_fmt(c['worst'], '.4g')} | "
                          f"{_fmt(c['limit'], '.4g')} | {_fmt(c['margin'], '.4g')} | "
-                         f"{c['detail']} |")
+                         f"{detail} |")
         row = dict(s, worst_funnel_ratio=rep["worst_funnel_ratio"], scenario=rep["road"],
                    speed_kmh=rep["speed_kmh"], seed=rep["seed"])
         a = assess([row], limits, duration)
