@@ -207,6 +207,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="horizon of every run (default: the paper's)")
     r.add_argument("--docs", metavar="DIR",
                    help="also write DIR/reproducibility.md and its figures (the docs page)")
+    _params_arg(r)
 
     d = sub.add_parser("degrade", help="how the controllers degrade when sampled, with "
                        "actuator lag, saturation, sensor noise and plant mismatch")
@@ -218,7 +219,6 @@ def build_parser() -> argparse.ArgumentParser:
                    help="local worker processes (default: all cores)")
     d.add_argument("--figure", metavar="PNG", help="also draw the sampling-rate figure")
     d.add_argument("--json", action="store_true", help="print the rows as JSON")
-    _params_arg(r)
 
     t = sub.add_parser("tune", help="search the proposed controller's gains and funnels")
     t.add_argument("--scenario", default="random", metavar="ROADS",
