@@ -50,7 +50,7 @@ _KHZ = f"{BASE_HZ / 1000:g} kHz"
 
 #: ``(label, overrides, plant mismatch or None)``, in table order.
 CONDITIONS: tuple = (
-    ("continuous (paper)", {}, None),
+    ("continuous (ideal)", {}, None),
     *((f"ZOH {hz / 1000:g} kHz" if hz >= 1000 else f"ZOH {hz} Hz",
        {"actuator.period": 1.0 / hz}, None) for hz in RATES_HZ),
     *((f"{_KHZ}, lag {lag:g} Hz", _BASE | {"actuator.lag_hz": lag}, None)
@@ -115,6 +115,8 @@ def _run_condition(spec: dict) -> dict:
     m = r.metrics
     return {"id": spec["id"], "system": spec["system"], "condition": spec["condition"],
             "completed": r.completed, "t_end": r.t_end, "stop": stop,
+            # a sampled breach can come before the next output instant
+            "t_stop": fb["time"] if fb else r.t_end,
             "rms_acc": m["rms_acc"], "min_funnel_margin": margin,
             "max_tyre_load_ratio": m["max_tyre_load_ratio"], "max_force": m["max_force"],
             "samples": r.stats.get("samples"), "wall_time_s": m["wall_time_s"]}
@@ -140,8 +142,9 @@ def degradation(duration: float = 50.0, speed_kmh: float = 100.0, seed: int = 0,
     -------
     list of dict
         One row per design and condition, in table order: ``system``,
-        ``condition``, ``completed``, ``t_end``, ``stop`` (why it ended
-        early), ``rms_acc`` (over the simulated span), ``min_funnel_margin``
+        ``condition``, ``completed``, ``t_end`` (last output), ``stop`` (why
+        it ended early), ``t_stop`` (when: the breach time, or ``t_end``),
+        ``rms_acc`` (over the simulated span), ``min_funnel_margin``
         (:math:`1 - \\max|\\xi_i|/\\delta_i`; None without funnels; negative
         at a breach), ``max_tyre_load_ratio``, ``max_force``, ``samples``,
         ``wall_time_s``.
@@ -184,7 +187,7 @@ def format_degradation(rows: Sequence[dict]) -> str:
                 "| max. tyre-load ratio | max. \\|u\\| [N] |",
                 "|---|---:|---|---:|---:|---:|"]
         for r in (r for r in rows if r["system"] == name):
-            ends = "completes" if r["completed"] else f"{r['t_end']:.3g} s: {r['stop']}"
+            ends = "completes" if r["completed"] else f"{r['t_stop']:.3g} s: {r['stop']}"
             margin = r["min_funnel_margin"]
             breached = r["stop"].endswith("breach") or (margin is not None and margin <= 0)
             out.append(f"| {r['condition']} | {_fmt(r['rms_acc'])} | {ends} | "
@@ -205,9 +208,9 @@ def plot_degradation(rows: Sequence[dict], path: str | os.PathLike) -> str:
     rates = {f"ZOH {hz / 1000:g} kHz" if hz >= 1000 else f"ZOH {hz} Hz": hz
              for hz in RATES_HZ}
     cont = 2.5 * max(RATES_HZ)
-    rates["continuous (paper)"] = cont
+    rates[CONDITIONS[0][0]] = cont
     panels = (("rms_acc", "RMS sprung acc. [m/s$^2$]", True),
-              ("t_end", "simulated until [s]", True),
+              ("t_stop", "run ends at [s]", True),
               ("max_tyre_load_ratio", "max. tyre-load ratio", True))
     fig, axes = plt.subplots(1, 3, figsize=(12, 3.8))
     for i, name in enumerate(dict.fromkeys(r["system"] for r in rows)):
@@ -234,7 +237,7 @@ def plot_degradation(rows: Sequence[dict], path: str | os.PathLike) -> str:
         ax.minorticks_off()
         ax.set_xlabel("sampling rate [Hz]")
         ax.grid(True, alpha=0.3)
-    axes[1].axhline(max(r["t_end"] for r in rows), color="grey", lw=0.8, ls=":")
+    axes[1].axhline(max(r["t_stop"] for r in rows), color="grey", lw=0.8, ls=":")
     axes[2].axhline(1.0, color="grey", lw=0.8, ls=":")
     axes[0].legend(fontsize=8)
     return _save(fig, path, "Random road: zero-order hold (open markers: the run stopped)")

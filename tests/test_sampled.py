@@ -279,13 +279,13 @@ def test_degradation_rows_and_cli(tmp_path, capsys):
     assert len(rows) == len(systems()) * len(CONDITIONS)
     assert png.stat().st_size > 10_000
     fac = {r["condition"]: r for r in rows if r["system"] == "FAC"}
-    assert fac["continuous (paper)"]["completed"] and fac["ZOH 10 kHz"]["completed"]
+    assert fac["continuous (ideal)"]["completed"] and fac["ZOH 10 kHz"]["completed"]
     # the FAC's loop is lost at 2 kHz (lambda2 T = 5): within 50 ms
     assert not fac["ZOH 2 kHz"]["completed"] and fac["ZOH 2 kHz"]["min_funnel_margin"] is None
     assert fac["continuous, saturation 1.5 kN"]["max_force"] <= 1500.0
     prop = [r for r in rows if r["system"] == "proposed (Sec. 4.1)"]
     assert all(r["min_funnel_margin"] is not None for r in prop)
     text = format_degradation(rows)
-    assert text.count("| continuous (paper) |") == len(systems())
+    assert text.count("| continuous (ideal) |") == len(systems())
     assert main(["degrade", "--workers", "0"]) == 2
     assert plot_degradation(rows, tmp_path / "again.png").endswith("again.png")
