@@ -636,7 +636,7 @@ class ActuatorParams:
     --------
     >>> from ppfctl.params import paper_scenario
     >>> scn = paper_scenario("random").with_overrides(
-    ...     {"actuator.period": "2e-3", "actuator.lag_hz": 30})
+    ...     {"actuator.period": "2e-3", "actuator.lag_hz": 30.0})
     >>> scn.actuator.sampled, scn.actuator.lag_hz
     (True, 30.0)
     """

@@ -291,8 +291,8 @@ def simulate_sampled(scn: Scenario, controller: str = "proposed", *,
     >>> import ppfctl
     >>> r = ppfctl.simulate("random", "passive", duration=0.1,
     ...                     overrides={"actuator.period": 1e-3})
-    >>> r.completed, r.stats["samples"], r["u"].max()
-    (True, 100, np.float64(0.0))
+    >>> r.completed, r.stats["samples"], float(r["u"].max())
+    (True, 100, 0.0)
     """
     _validate(controller, engine, method, rtol, atol, output_dt, h, h_max, max_steps)
     act = scn.actuator
