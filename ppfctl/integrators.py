@@ -55,7 +55,7 @@ METHODS = {"ros23": 0, "dopri5": 1, "rk4": 2, "euler": 3, "radau": 4}
 #: controller; ``COMMON`` only the random, bump and sine roads with the
 #: passive, proposed or held controller, whose code then makes no out-of-line call
 #: that takes an array, so it keeps no reference counts (see
-#: :mod:`ppfctl._jit`): 2-3x faster per step.
+#: ``ppfctl._jit``): 2-3x faster per step.
 COMMON, FULL = 0, 1
 # the kinds that need FULL
 _FILE_ROAD = ROAD_KINDS["file"]
@@ -188,7 +188,7 @@ def outputs_into(y, t, X, omega, kinds, pp, pr, pc, pw, pd, work, full):
     :func:`ppfctl.closedloop.output_labels`, from the blocks' kernels
     (the quantities of :func:`~ppfctl.plant.plant_output`,
     :func:`~ppfctl.controllers.proposed_output` and the road blocks);
-    ``work`` and ``full`` as in :func:`rhs_into`."""
+    ``work`` and ``full`` as in ``rhs_into``."""
     road_kind = kinds[0]
     ctrl_kind = kinds[1]
     zr, zr_dot = _road(t, X, omega, road_kind, pw, full)
@@ -252,7 +252,7 @@ def _proposed_funnel_ratio(t, X, pc):
 
 @jit
 def _funnel_ratio(t, X, kinds, pc, full):
-    """:func:`funnel_ratio` with ``full`` as in :func:`rhs_into`."""
+    """:func:`funnel_ratio` with ``full`` as in ``rhs_into``."""
     ctrl_kind = kinds[1]
     if ctrl_kind == 1:
         return _proposed_funnel_ratio(t, X, pc)
@@ -286,7 +286,7 @@ def _finite(v):
 
 @jit
 def _copy(dst, src):
-    """``dst[:] = src`` without creating a view (see :mod:`ppfctl._jit`)."""
+    """``dst[:] = src`` without creating a view (see ``ppfctl._jit``)."""
     for j in range(src.size):
         dst[j] = src[j]
 
@@ -303,7 +303,7 @@ def _rms_norm(err, y0, y1, rtol, atol):
 @jit
 def _jacobian_into(J, t, X, f0, omega, kinds, pp, pr, pc, pw, pd, work, full, Xp, fp,
                    atol, rtol):
-    """Forward-difference Jacobian of :func:`rhs_into` at ``(t, X)`` (``f0`` its
+    """Forward-difference Jacobian of ``rhs_into`` at ``(t, X)`` (``f0`` its
     value) into ``J``; ``Xp`` and ``fp`` are work vectors."""
     n = X.size
     thresh = atol / rtol
@@ -777,7 +777,7 @@ def _integrate(full, method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_
     Y = np.empty((nrec, nout))
     XS = np.empty((nrec, n))
     # state, its derivative, the step's result and the previous accepted step
-    # live in fixed buffers, copied rather than rebound (see :mod:`ppfctl._jit`)
+    # live in fixed buffers, copied rather than rebound (see ``ppfctl._jit``)
     X = X0.copy()
     f = np.empty(n)
     Xn = np.empty(n)

@@ -277,7 +277,7 @@ def encode(controller: ControllerParams, theta: float) -> dict:
     controller : ControllerParams
         Symmetric funnels (:math:`\\delta_L = \\delta_U`) sharing one rate.
     theta : float
-        :math:`1/m_s` the controller uses (:attr:`Scenario.theta_nominal`).
+        :math:`1/m_s` the controller uses (``Scenario.theta_nominal``).
 
     Returns
     -------
