@@ -72,7 +72,9 @@ def test_every_reproduce_target_smoke(tmp_path):
     for t in ("table4", "table6"):
         rows = res[t]
         assert [r["controller"] for r in rows] == ["fac", "proposed", "fac/proposed"] * 4
-        assert all(r["status"] == "explained" and r["ours"] > 0 for r in rows), rows
+        # measured times: a ratio may land within 2 % of the paper's by chance
+        assert all(r["status"] in ("match", "explained") and r["ours"] > 0 for r in rows), rows
+        assert all(r["status"] == "explained" for r in rows if r["controller"] != "fac/proposed")
     ratio = [r for r in res["table4"] if r["controller"] == "fac/proposed"][0]
     t4 = paper_values()["table4"]
     assert ratio["paper"] == pytest.approx(t4["fac"][0] / t4["proposed"][0])
