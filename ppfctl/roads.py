@@ -178,9 +178,10 @@ def held_noise_output(t, x, u, p):
 @jit
 def bump_road(t, p):
     """Eq. (58) ``(zr, zr_dot)``: ``p = [alpha / divisor, V (m/s), l (m)]``."""
-    w = 2.0 * math.pi * p[1] / p[2]
-    if 0.0 <= t <= p[2] / p[1]:
-        return p[0] * (1.0 - math.cos(w * t)), p[0] * w * math.sin(w * t)
+    amp, v, length = p[0], p[1], p[2]  # read before the branch (see ppfctl._jit)
+    w = 2.0 * math.pi * v / length
+    if 0.0 <= t <= length / v:
+        return amp * (1.0 - math.cos(w * t)), amp * w * math.sin(w * t)
     return 0.0, 0.0
 
 
@@ -203,11 +204,13 @@ def road_acceleration(t, zr_dot, kind, p):
     """
     if kind == 0:
         return -p[0] * zr_dot
+    amp, p1 = p[0], p[1]  # read before the branch (see ppfctl._jit)
     if kind == 1:
-        w = 2.0 * math.pi * p[1] / p[2]
-        return p[0] * w * w * math.cos(w * t) if 0.0 <= t <= p[2] / p[1] else 0.0
-    w = 2.0 * math.pi * p[1]
-    return -p[0] * w * w * math.sin(w * t)
+        length = p[2]
+        w = 2.0 * math.pi * p1 / length
+        return amp * w * w * math.cos(w * t) if 0.0 <= t <= length / p1 else 0.0
+    w = 2.0 * math.pi * p1
+    return -amp * w * w * math.sin(w * t)
 
 
 @jit
