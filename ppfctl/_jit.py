@@ -22,9 +22,6 @@ except ImportError:  # pragma: no cover - exercised by the pure-Python CI leg
 #: True when model functions are compiled.
 JIT_ENABLED = _numba is not None
 
-#: ``numba.literally`` (compile once per value of an argument), or a no-op.
-literally = _numba.literally if JIT_ENABLED else (lambda value: value)
-
 
 def _drop_stale_cache() -> None:
     """Delete numba's cached machine code when any source of the package changed.

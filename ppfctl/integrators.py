@@ -33,7 +33,7 @@ import math
 
 import numpy as np
 
-from ._jit import jit, literally
+from ._jit import jit
 from .controllers import (F_CLIP, F_PPF_ON, F_RHO, fac_funnel, fac_law, fac_update_into,
                           proposed_law, proposed_xi)
 from .plant import plant_accelerations, plant_output_into
@@ -41,21 +41,23 @@ from .reference import R_BASE, reference_acceleration
 from .roads import (bump_road, disturbance, random_road_rate, road_acceleration, sine_road,
                     table_road)
 
-__all__ = ["ROAD_KINDS", "CONTROLLER_KINDS", "METHODS", "COMMON", "FULL", "rhs", "outputs",
-           "outputs_into", "funnel_ratio", "integrate"]
+__all__ = ["ROAD_KINDS", "CONTROLLER_KINDS", "METHODS", "COMMON", "FULL", "rhs", "rhs_into",
+           "sample_outputs", "funnel_ratio", "integrate"]
 
 ROAD_KINDS = {"random": 0, "bump": 1, "sine": 2, "file": 3}
 # the FAC with PPF is the FAC's kernel with its funnel switched on in the packed vector
 CONTROLLER_KINDS = {"passive": 0, "proposed": 1, "fac": 2, "fac-ppf": 2}
 METHODS = {"ros23": 0, "dopri5": 1, "rk4": 2, "euler": 3, "radau": 4}
 
-#: Values of the ``full`` argument of the per-step functions, a compile-time
-#: constant (``numba.literally``): ``FULL`` compiles every road and
-#: controller; ``COMMON`` only the random, bump and sine roads with the
-#: passive or proposed controller, whose code then makes no out-of-line call
-#: that takes an array, so it keeps no reference counts (see
-#: :mod:`ppfctl._jit`): 2-3x faster per step.
-COMMON, FULL = 0, 1
+#: Values of the ``full`` argument of the per-step functions: ``FULL``
+#: compiles every road, controller and method; ``COMMON`` only the random,
+#: bump and sine roads with the passive or proposed controller, integrated by
+#: dopri5 or Radau. The two differ in type, so numba compiles each function
+#: once for each and drops the branches ``if full is not None`` from the
+#: COMMON code, whose per-step functions then make no out-of-line call that
+#: takes an array and so keep no reference counts (see :mod:`ppfctl._jit`):
+#: 2-3x faster per step.
+COMMON, FULL = None, True
 # the kinds that need FULL
 _FILE_ROAD = ROAD_KINDS["file"]
 _FAC = CONTROLLER_KINDS["fac"]
@@ -72,7 +74,7 @@ def _road(t, X, omega, road_kind, pw, full):
         return zr, random_road_rate(zr, omega, pw)
     if road_kind == 1:
         return bump_road(t, pw)
-    if full == FULL:
+    if full is not None:  # FULL
         if road_kind == 3:
             return table_road(t, pw)
     return sine_road(t, pw)
@@ -96,7 +98,7 @@ def _force(t, X, road_kind, ctrl_kind, pc, work, full):
     """The controller's force (passive: 0)."""
     if ctrl_kind == 1:
         return proposed_law(t, X, pc)[0]
-    if full == FULL:
+    if full is not None:  # FULL
         if ctrl_kind == 2:
             return _fac_force(t, X, road_kind, pc, work)
     return 0.0
@@ -105,7 +107,7 @@ def _force(t, X, road_kind, ctrl_kind, pc, work, full):
 @jit
 def _controller_rates(dX, t, X, road_kind, ctrl_kind, pc, work, full):
     """The FAC's weight rates into ``dX``; the other controllers have no states."""
-    if full == FULL:
+    if full is not None:  # FULL
         if ctrl_kind == 2:
             nc = _n_ctrl(X, road_kind)
             fac_update_into(dX[6:6 + nc], t, X[6:6 + nc], X, pc, work[:nc])
@@ -126,9 +128,8 @@ def rhs_into(dX, t, X, omega, kinds, pp, pr, pc, pw, pd, work, full):
 
     The signal flow of :func:`ppfctl.closed_loop`, through the blocks' own
     kernels, without allocating: ``work`` (at least as long as ``X``) holds
-    the FAC's basis vector. ``full`` (:data:`FULL` or :data:`COMMON`, a
-    compile-time constant) says whether the FAC and the file road are
-    compiled in.
+    the FAC's basis vector. ``full`` (:data:`FULL` or :data:`COMMON`) says
+    whether the FAC and the file road are compiled in.
     """
     road_kind = kinds[0]
     ctrl_kind = kinds[1]
@@ -148,10 +149,17 @@ def rhs_into(dX, t, X, omega, kinds, pp, pr, pc, pw, pd, work, full):
 
 
 @jit
+def _rhs_call(dX, t, X, omega, kinds, pp, pr, pc, pw, pd, work, full):
+    """:func:`rhs_into` out of line: for callers that are not per-step or keep
+    reference counts anyway, so that its body is not compiled into each."""
+    rhs_into(dX, t, X, omega, kinds, pp, pr, pc, pw, pd, work, full)
+
+
+@jit
 def rhs(t, X, omega, kinds, pp, pr, pc, pw, pd):
     """Closed-loop state derivative as a new array (see :func:`rhs_into`)."""
     dX = np.empty(X.size)
-    rhs_into(dX, t, X, omega, kinds, pp, pr, pc, pw, pd, np.empty(X.size), FULL)
+    _rhs_call(dX, t, X, omega, kinds, pp, pr, pc, pw, pd, np.empty(X.size), FULL)
     return dX
 
 
@@ -166,59 +174,52 @@ def _fac_outputs(y, k, t, X, road_kind, pc, work):
     return n
 
 
-#: The proposed controller's outputs for the other controllers (the passive
-#: suspension's only output is ``u = 0``).
-_NO_PROPOSED_OUTPUTS = (0.0,) * 12
-
-
-@jit(inline=True)
-def _proposed_outputs(t, X, ctrl_kind, pc):
-    """:data:`~ppfctl.controllers.PROPOSED_OUTPUTS` of the proposed controller; zeros otherwise."""
-    if ctrl_kind == 1:
-        return proposed_law(t, X, pc)
-    return _NO_PROPOSED_OUTPUTS
-
-
 @jit
-def outputs_into(y, t, X, omega, kinds, pp, pr, pc, pw, pd, work, full):
-    """Fill ``y`` with all closed-loop outputs, in the order of
-    :func:`ppfctl.closedloop.output_labels`, from the blocks' kernels
-    (the quantities of :func:`~ppfctl.plant.plant_output`,
-    :func:`~ppfctl.controllers.proposed_output` and the road blocks);
-    ``work`` and ``full`` as in :func:`rhs_into`."""
+def sample_outputs(Y, T, XS, OM, kinds, pp, pr, pc, pw, pd, full):
+    """Fill ``Y[:, k]`` with all closed-loop outputs at the samples
+    ``(T[k], XS[:, k])``, ``OM[k]`` being the held noise there.
+
+    In the order of :func:`ppfctl.closedloop.output_labels`, from the blocks'
+    kernels (the quantities of :func:`~ppfctl.plant.plant_output`,
+    :func:`~ppfctl.controllers.proposed_output` and the road blocks); ``full``
+    as in :func:`rhs_into`. One call covers a whole run, so that the
+    reference counts of its arrays are taken once, not per sample (see
+    :mod:`ppfctl._jit`).
+    """
     road_kind = kinds[0]
     ctrl_kind = kinds[1]
-    zr, zr_dot = _road(t, X, omega, road_kind, pw, full)
-    w = disturbance(t, pd)
-    c = _proposed_outputs(t, X, ctrl_kind, pc)
-    if ctrl_kind == 1:
-        n_c = 0
-        for v in c:  # iterated, not indexed: an index could raise IndexError
-            y[14 + n_c] = v
-            n_c += 1
-    else:
-        y[14] = 0.0
-        n_c = 1
-    if full == FULL:
-        if ctrl_kind == 2:  # overwrites the zero force
-            n_c = _fac_outputs(y, 14, t, X, road_kind, pc, work)
-    k = 14 + n_c
-    if road_kind == 0:
-        y[k + 3] = omega
-    plant_output_into(y, X, y[14], zr, zr_dot, w, pp)
-    y[12] = X[4]
-    y[13] = X[5]
-    y[k] = zr
-    y[k + 1] = zr_dot
-    y[k + 2] = w
-
-
-@jit
-def outputs(t, X, omega, kinds, pp, pr, pc, pw, pd, nout):
-    """All closed-loop outputs as a new array (see :func:`outputs_into`)."""
-    y = np.empty(nout)
-    outputs_into(y, t, X, omega, kinds, pp, pr, pc, pw, pd, np.empty(X.size), FULL)
-    return y
+    n = XS.shape[0]
+    x = np.empty(n)
+    y = np.empty(Y.shape[0])
+    work = np.empty(n)
+    for k in range(Y.shape[1]):
+        t = T[k]
+        for j in range(n):
+            x[j] = XS[j, k]
+        zr, zr_dot = _road(t, x, OM[k], road_kind, pw, full)
+        w = disturbance(t, pd)
+        if ctrl_kind == 1:
+            n_c = 0
+            for v in proposed_law(t, x, pc):  # iterated: an index could raise IndexError
+                y[14 + n_c] = v
+                n_c += 1
+        else:
+            y[14] = 0.0  # the passive suspension's only output, u = 0
+            n_c = 1
+            if full is not None:  # FULL
+                if ctrl_kind == 2:
+                    n_c = _fac_outputs(y, 14, t, x, road_kind, pc, work)
+        plant_output_into(y, x, y[14], zr, zr_dot, w, pp)
+        y[12] = x[4]
+        y[13] = x[5]
+        m = 14 + n_c
+        y[m] = zr
+        y[m + 1] = zr_dot
+        y[m + 2] = w
+        if road_kind == 0:
+            y[m + 3] = OM[k]
+        for j in range(y.size):
+            Y[j, k] = y[j]
 
 
 @jit
@@ -253,7 +254,7 @@ def _funnel_ratio(t, X, kinds, pc, full):
     ctrl_kind = kinds[1]
     if ctrl_kind == 1:
         return _proposed_funnel_ratio(t, X, pc)
-    if full == FULL:
+    if full is not None:  # FULL
         if ctrl_kind == 2:
             return _fac_funnel_ratio(t, X, pc)
     return 0.0, 0
@@ -578,7 +579,7 @@ def _radau_attempt(t, X, f, h, Xn, fn, st, J, LUr, LUc, pivr, pivc, Q, y_old, B,
     if st[_REJECTED] != 0.0 and en > 1.0:
         for j in range(n):
             Xs[j] = X[j] + dr[j]
-        rhs_into(fs, t, Xs, omega, kinds, pp, pr, pc, pw, pd, work, full)
+        _rhs_call(fs, t, Xs, omega, kinds, pp, pr, pc, pw, pd, work, full)
         nfev += 1
         for j in range(n):
             fr[j] = fs[j] + ZE[j]
@@ -601,7 +602,7 @@ def _radau_attempt(t, X, f, h, Xn, fn, st, J, LUr, LUc, pivr, pivc, Q, y_old, B,
         factor = 1.0
     else:
         st[_HAVE_LU] = 0.0
-    rhs_into(fn, t + h, Xn, omega, kinds, pp, pr, pc, pw, pd, work, full)
+    _rhs_call(fn, t + h, Xn, omega, kinds, pp, pr, pc, pw, pd, work, full)
     nfev += 1
     if recompute_jac:
         _jacobian_into(J, t + h, Xn, fn, omega, kinds, pp, pr, pc, pw, pd, work, full, Xs,
@@ -696,16 +697,31 @@ def _fixed_step(method, t, X, h, omega, kinds, pp, pr, pc, pw, pd):
 
 
 @jit
-def _record(T, Y, XS, k, t, x, y):
-    """Store sample ``k``: time, outputs and state (row by row, no views)."""
-    T[k] = t
-    for j in range(y.size):
-        Y[k, j] = y[j]
-    for j in range(x.size):
-        XS[k, j] = x[j]
+def _other_step(method, t, X, f, h, Xn, fn, omega, kinds, pp, pr, pc, pw, pd, rtol, atol,
+                t_lo):
+    """One step of ``ros23``, ``rk4`` or ``euler`` into ``Xn``, ``fn``; returns
+    ``(error norm, rhs evaluations)`` (fixed steps: 0, or inf when not finite)."""
+    if method == 0:
+        X_r, f_r, err = _ros23_step(t, X, f, h, omega, kinds, pp, pr, pc, pw, pd, rtol, atol,
+                                    t_lo)
+        _copy(Xn, X_r)
+        _copy(fn, f_r)
+        return err, X.size + 4
+    _copy(Xn, _fixed_step(method, t, X, h, omega, kinds, pp, pr, pc, pw, pd))
+    # fixed steps record only at stops: their f stays the interval's
+    _copy(fn, f)
+    return (0.0 if _finite(Xn) else math.inf), (4 if method == 2 else 1)
 
 
 @jit
+def _record(T, XS, OM, k, t, x, omega):
+    """Store sample ``k``: time, state (column ``k``, no view) and held noise."""
+    T[k] = t
+    for j in range(x.size):
+        XS[j, k] = x[j]
+    OM[k] = omega
+
+
 def integrate(method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_max,
               max_steps, clip, kinds, pp, pr, pc, pw, pd, nout):
     """Integrate the closed loop from ``stops[0]`` to ``stops[-1]``.
@@ -754,25 +770,40 @@ def integrate(method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_max,
     counters : ndarray
         ``[accepted, rejected, rhs evaluations]``.
     """
-    if kinds[0] == _FILE_ROAD or kinds[1] == _FAC:
-        return _integrate(FULL, method, stops, seg_omega, t_out, X0, rtol, atol, h_init,
-                          h_max, max_steps, clip, kinds, pp, pr, pc, pw, pd, nout)
+    args = (method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_max, max_steps,
+            clip, kinds, pp, pr, pc, pw, pd, nout)
+    if kinds[0] == _FILE_ROAD or kinds[1] == _FAC or method not in (1, 4):
+        return _integrate_full(*args)
+    return _integrate_common(*args)
+
+
+# one compiled entry per value of ``full``, each compiled on its first use
+@jit
+def _integrate_common(method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_max,
+                      max_steps, clip, kinds, pp, pr, pc, pw, pd, nout):
     return _integrate(COMMON, method, stops, seg_omega, t_out, X0, rtol, atol, h_init,
+                      h_max, max_steps, clip, kinds, pp, pr, pc, pw, pd, nout)
+
+
+@jit
+def _integrate_full(method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_max,
+                    max_steps, clip, kinds, pp, pr, pc, pw, pd, nout):
+    return _integrate(FULL, method, stops, seg_omega, t_out, X0, rtol, atol, h_init,
                       h_max, max_steps, clip, kinds, pp, pr, pc, pw, pd, nout)
 
 
 @jit
 def _integrate(full, method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_max,
                max_steps, clip, kinds, pp, pr, pc, pw, pd, nout):
-    """:func:`integrate`, compiled once for each value of ``full`` (:data:`FULL`,
-    :data:`COMMON`)."""
-    literally(full)
+    """:func:`integrate`, compiled once for :data:`FULL` and once for :data:`COMMON`."""
     n = X0.size
     nrec = t_out.size
+    # the samples' times, states (signal-major: each state one contiguous row,
+    # as TimeResponseData keeps them) and held noise; the outputs follow from
+    # them after the run (sample_outputs)
     T = np.empty(nrec)
-    # sample-major storage: each recorded sample is one contiguous row
-    Y = np.empty((nrec, nout))
-    XS = np.empty((nrec, n))
+    XS = np.empty((n, nrec))
+    OM = np.empty(nrec)
     # state, its derivative, the step's result and the previous accepted step
     # live in fixed buffers, copied rather than rebound (see :mod:`ppfctl._jit`)
     X = X0.copy()
@@ -782,7 +813,6 @@ def _integrate(full, method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_
     X_prev = np.empty(n)
     f_prev = np.empty(n)
     xs = np.empty(n)
-    y = np.empty(nout)
     work = np.empty(n)
     t = stops[0]
     k = 0
@@ -798,12 +828,11 @@ def _integrate(full, method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_
         breach_t = t
         breach_step = idx
         if not clip:  # there is no first sample to keep
-            return T[:0], Y[:0].T, XS[:0].T, BREACH, t, idx, breach_t, breach_step, \
-                worst, counters
+            return T[:0], np.empty((nout, 0)), XS[:, :0], BREACH, t, idx, breach_t, \
+                breach_step, worst, counters
     tol_t = 1e-12 * max(1.0, abs(stops[-1]))
     while k < nrec and t_out[k] <= t + tol_t:
-        outputs_into(y, t, X, seg_omega[0], kinds, pp, pr, pc, pw, pd, work, full)
-        _record(T, Y, XS, k, t_out[k], X, y)
+        _record(T, XS, OM, k, t_out[k], X, seg_omega[0])
         k += 1
     n_acc = 0
     n_rej = 0
@@ -815,7 +844,7 @@ def _integrate(full, method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_
     st, J, LUr, LUc, pivr, pivc, Q, y_old, B, scale, ZE, Xs, fs, fr, dr, fc, dc = \
         _radau_work(n)
     if method == 4:
-        rhs_into(f, t, X, seg_omega[0], kinds, pp, pr, pc, pw, pd, work, full)
+        _rhs_call(f, t, X, seg_omega[0], kinds, pp, pr, pc, pw, pd, work, full)
         _jacobian_into(J, t, X, f, seg_omega[0], kinds, pp, pr, pc, pw, pd, work, full, Xs,
                        fs, atol, rtol)
         st[_CUR_JAC] = 1.0
@@ -830,40 +859,27 @@ def _integrate(full, method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_
         nfev += 1
         while t < t_end:
             span = t_end - t
-            if fixed:
-                hs = h_init
-                if hs >= span * (1 - 1e-9):
-                    hs = span
-                _copy(Xn, _fixed_step(method, t, X, hs, om, kinds, pp, pr, pc, pw, pd))
-                # (fixed steps record only at stops: their f stays the interval's)
-                _copy(fn, f)
-                nfev += 4 if method == 2 else 1
-                ok = _finite(Xn)
-                err = 0.0 if ok else math.inf
-            else:
-                hs = min(h, h_max)
-                if hs >= span * (1 - 1e-9):
-                    hs = span
-                elif hs > 0.5 * span:
-                    hs = 0.5 * span  # two even steps rather than a sliver
-                if method == 0:
-                    X_r, f_r, err = _ros23_step(t, X, f, hs, om, kinds, pp, pr, pc, pw,
-                                                pd, rtol, atol, stops[i])
-                    _copy(Xn, X_r)
-                    _copy(fn, f_r)
-                    nfev += n + 4
-                elif method == 4:
-                    acc, h_next, nf = _radau_attempt(
-                        t, X, f, hs, Xn, fn, st, J, LUr, LUc, pivr, pivc, Q, y_old, B,
-                        scale, ZE, Xs, fs, fr, dr, fc, dc, rtol, atol, newton_tol, om,
-                        kinds, pp, pr, pc, pw, pd, work, full)
-                    nfev += nf
-                    err = 0.0 if acc else 2.0
-                else:
-                    err = _dopri5_step(t, X, f, hs, Xn, fn, K, ks, om, kinds, pp, pr, pc,
-                                       pw, pd, work, full, rtol, atol)
-                    nfev += 6
-                ok = _finite(Xn) and math.isfinite(err)
+            hs = h_init if fixed else min(h, h_max)
+            if hs >= span * (1 - 1e-9):
+                hs = span
+            elif hs > 0.5 * span and not fixed:
+                hs = 0.5 * span  # two even steps rather than a sliver
+            if method == 4:
+                acc, h_next, nf = _radau_attempt(
+                    t, X, f, hs, Xn, fn, st, J, LUr, LUc, pivr, pivc, Q, y_old, B, scale,
+                    ZE, Xs, fs, fr, dr, fc, dc, rtol, atol, newton_tol, om, kinds, pp, pr,
+                    pc, pw, pd, work, full)
+                nfev += nf
+                err = 0.0 if acc else 2.0
+            elif method == 1:
+                err = _dopri5_step(t, X, f, hs, Xn, fn, K, ks, om, kinds, pp, pr, pc, pw,
+                                   pd, work, full, rtol, atol)
+                nfev += 6
+            elif full is not None:  # FULL
+                err, nf = _other_step(method, t, X, f, hs, Xn, fn, om, kinds, pp, pr, pc,
+                                      pw, pd, rtol, atol, stops[i])
+                nfev += nf
+            ok = _finite(Xn) and math.isfinite(err)
             if ok and err <= 1.0:
                 t_prev = t
                 _copy(X_prev, X)
@@ -880,14 +896,11 @@ def _integrate(full, method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_
                 # outputs inside the step (dense output) and at its end
                 while k < nrec and t_out[k] <= t + tol_t:
                     if t_out[k] >= t - tol_t:
-                        om_k = seg_omega[i + 1] if t == t_end else om
-                        outputs_into(y, t, X, om_k, kinds, pp, pr, pc, pw, pd, work, full)
-                        _record(T, Y, XS, k, t_out[k], X, y)
+                        _record(T, XS, OM, k, t_out[k], X,
+                                seg_omega[i + 1] if t == t_end else om)
                     else:
                         _hermite_into(xs, t_prev, X_prev, f_prev, t, X, f, t_out[k])
-                        outputs_into(y, t_out[k], xs, om, kinds, pp, pr, pc, pw, pd, work,
-                                     full)
-                        _record(T, Y, XS, k, t_out[k], xs, y)
+                        _record(T, XS, OM, k, t_out[k], xs, om)
                     k += 1
                 r, idx = _funnel_ratio(t, X, kinds, pc, full)
                 if r > worst:
@@ -928,5 +941,7 @@ def _integrate(full, method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_
         # last accepted step before the breach
         while k > 0 and T[k - 1] > t_prev + tol_t:
             k -= 1
-    return T[:k], Y[:k].T, XS[:k].T, status, t_event, step_index, breach_t, \
-        breach_step, worst, counters
+    Y = np.empty((nout, k))
+    sample_outputs(Y, T, XS, OM, kinds, pp, pr, pc, pw, pd, full)
+    return T[:k], Y, XS[:, :k], status, t_event, step_index, breach_t, breach_step, \
+        worst, counters
