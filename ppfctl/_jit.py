@@ -57,12 +57,14 @@ if JIT_ENABLED:
     _drop_stale_cache()
 
 
-def jit(func=None, *, inline=False):
+def jit(func=None, *, inline=False, nogil=False):
     """Compile `func` in nopython mode with an on-disk cache, or return it.
 
     ``@jit(inline=True)`` makes numba inline the function's body at every
     call site (``inline="always"``), for kernels on the engine's per-step
-    path that LLVM finds too large to inline by itself.
+    path that LLVM finds too large to inline by itself. ``nogil=True``
+    releases the GIL while the function runs (the engine's entry points, so
+    that runs in threads proceed in parallel).
 
     Notes
     -----
@@ -85,8 +87,8 @@ def jit(func=None, *, inline=False):
       (``a[k]`` of a 2-D array, ``a[:]``) and no array variable is rebound.
     """
     if func is None:
-        return lambda f: jit(f, inline=inline)
+        return lambda f: jit(f, inline=inline, nogil=nogil)
     if _numba is None:
         return func
-    return _numba.njit(cache=True, fastmath=False, error_model="numpy",
+    return _numba.njit(cache=True, fastmath=False, error_model="numpy", nogil=nogil,
                        inline="always" if inline else "never")(func)

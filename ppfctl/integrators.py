@@ -778,14 +778,14 @@ def integrate(method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_max,
 
 
 # one compiled entry per value of ``full``, each compiled on its first use
-@jit
+@jit(nogil=True)
 def _integrate_common(method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_max,
                       max_steps, clip, kinds, pp, pr, pc, pw, pd, nout):
     return _integrate(COMMON, method, stops, seg_omega, t_out, X0, rtol, atol, h_init,
                       h_max, max_steps, clip, kinds, pp, pr, pc, pw, pd, nout)
 
 
-@jit
+@jit(nogil=True)
 def _integrate_full(method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_max,
                     max_steps, clip, kinds, pp, pr, pc, pw, pd, nout):
     return _integrate(FULL, method, stops, seg_omega, t_out, X0, rtol, atol, h_init,

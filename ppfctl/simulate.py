@@ -32,7 +32,7 @@ from .params import (BumpRoad, FileRoad, RandomRoad, Scenario, paper_scenario)
 from .plant import pack_plant
 from .reference import pack_reference
 
-__all__ = ["SimulationResult", "simulate", "ENGINES", "resolve_scenario"]
+__all__ = ["SimulationResult", "simulate", "simulate_summary", "ENGINES", "resolve_scenario"]
 
 ENGINES = ("default", "control")
 _METHODS = ("auto",) + tuple(_ig.METHODS)
@@ -92,7 +92,7 @@ class SimulationResult(control.TimeResponseData):
         self.clipped = bool(clipped)
         self.worst_funnel_ratio = float(worst_funnel_ratio)
         self.stats = stats
-        self.metrics = self._metrics(wall_time_s)
+        self.metrics = _metrics(self.time, self.outputs, self.output_labels, wall_time_s)
 
     def __getitem__(self, label: str) -> np.ndarray:
         """A signal by name: an output (``"zs_ddot"``) or a state (``"zr"``)."""
@@ -107,22 +107,28 @@ class SimulationResult(control.TimeResponseData):
         """Last simulated instant [s]."""
         return float(self.time[-1]) if self.time.size else 0.0
 
-    def _metrics(self, wall_time_s: float) -> dict:
-        if self.time.size:
-            m = run_metrics(self.time, self["zs_ddot"], self["z1"],
-                            self["tyre_load_ratio"], self["u"])
-        else:  # nothing was simulated (the initial state is outside a funnel)
-            m = dict.fromkeys(METRIC_NAMES)
-        m["wall_time_s"] = float(wall_time_s)
-        return m
-
     def summary(self) -> dict:
         """The JSON-ready record of ``ppfctl simulate --json``."""
-        out = {k: self.metrics[k] for k in METRIC_NAMES}
-        out.update(completed=self.completed, t_end=self.t_end,
-                   funnel_breach=self.funnel_breach, clipped=self.clipped,
-                   message=self.message, wall_time_s=self.metrics["wall_time_s"])
-        return out
+        return _summary(self.metrics, self.completed, self.t_end, self.funnel_breach,
+                        self.clipped, self.message)
+
+
+def _metrics(time_, outputs, labels, wall_time_s: float) -> dict:
+    """:func:`~ppfctl.metrics.run_metrics` of a run's outputs, plus ``wall_time_s``."""
+    if len(time_):
+        row = lambda label: outputs[labels.index(label)]  # noqa: E731
+        m = run_metrics(time_, row("zs_ddot"), row("z1"), row("tyre_load_ratio"), row("u"))
+    else:  # nothing was simulated (the initial state is outside a funnel)
+        m = dict.fromkeys(METRIC_NAMES)
+    m["wall_time_s"] = float(wall_time_s)
+    return m
+
+
+def _summary(metrics, completed, t_end, funnel_breach, clipped, message) -> dict:
+    out = {k: metrics[k] for k in METRIC_NAMES}
+    out.update(completed=bool(completed), t_end=float(t_end), funnel_breach=funnel_breach,
+               clipped=bool(clipped), message=message, wall_time_s=metrics["wall_time_s"])
+    return out
 
 
 def resolve_scenario(scenario: Scenario | str = "random", *,
@@ -338,6 +344,42 @@ def simulate(scenario: Scenario | str = "random", controller: str = "proposed", 
     >>> sorted(r.metrics)[:3]
     ['max_deflection', 'max_force', 'max_tyre_load_ratio']
     """
+    return SimulationResult(**_run(scenario, controller, speed_kmh=speed_kmh,
+                                   duration=duration, seed=seed, x0=x0,
+                                   disturbance=disturbance, overrides=overrides,
+                                   engine=engine, method=method, rtol=rtol, atol=atol,
+                                   output_dt=output_dt, h=h, h_max=h_max,
+                                   max_steps=max_steps))
+
+
+def simulate_summary(scenario: Scenario | str = "random", controller: str = "proposed",
+                     **kwargs) -> dict:
+    """``simulate(scenario, controller, **kwargs).summary()``, without keeping
+    the time response.
+
+    The metrics come from the same outputs at the same instants; only the
+    :class:`SimulationResult` (a copy of every output and state) is not
+    built, which is what a sweep's runs save.
+
+    Examples
+    --------
+    >>> import ppfctl
+    >>> from ppfctl.simulate import simulate_summary
+    >>> s = simulate_summary("random", "passive", duration=1.0)
+    >>> s["rms_acc"] == ppfctl.simulate("random", "passive", duration=1.0).metrics["rms_acc"]
+    True
+    """
+    r = _run(scenario, controller, **kwargs)
+    m = _metrics(r["time_"], r["outputs"], r["output_labels"], r["wall_time_s"])
+    t_end = r["time_"][-1] if len(r["time_"]) else 0.0
+    return _summary(m, r["completed"], t_end, r["funnel_breach"], r["clipped"],
+                    r["message"])
+
+
+def _run(scenario, controller, *, speed_kmh=None, duration=None, seed=None, x0=None,
+         disturbance=None, overrides=None, engine="default", method="auto", rtol=1e-6,
+         atol=1e-9, output_dt=1e-3, h=None, h_max=None, max_steps=50_000_000) -> dict:
+    """One run of :func:`simulate` as the keyword arguments of :class:`SimulationResult`."""
     _validate(controller, engine, method, rtol, atol, output_dt, h, h_max, max_steps)
     scn = resolve_scenario(scenario, speed_kmh=speed_kmh, duration=duration, seed=seed,
                            x0=x0, disturbance=disturbance, overrides=overrides)
@@ -374,11 +416,11 @@ def simulate(scenario: Scenario | str = "random", controller: str = "proposed", 
                     "and was clipped")
     stats = {"accepted_steps": int(counters[0]), "rejected_steps": int(counters[1]),
              "rhs_evaluations": int(counters[2])}
-    return SimulationResult(T, Y, XS, output_labels=labels, state_labels=slabels,
-                            scenario=scn, controller=controller, engine=engine,
-                            method=method, completed=completed, message=message,
-                            funnel_breach=breach, clipped=bool(clip and breach_step),
-                            worst_funnel_ratio=worst, wall_time_s=wall, stats=stats)
+    return dict(time_=T, outputs=Y, states=XS, output_labels=labels, state_labels=slabels,
+                scenario=scn, controller=controller, engine=engine, method=method,
+                completed=completed, message=message, funnel_breach=breach,
+                clipped=bool(clip and breach_step), worst_funnel_ratio=worst,
+                wall_time_s=wall, stats=stats)
 
 
 def _simulate_control(scn, controller, X0, labels, slabels, rtol, atol, output_dt,
@@ -462,9 +504,8 @@ def _simulate_control(scn, controller, X0, labels, slabels, rtol, atol, output_d
         message = "reached the end of the horizon"
     elif breach is None:
         message = f"integration failed at t = {tt[max(k_end - 1, 0)]:.6g} s: {message}"
-    return SimulationResult(tt[:k_end], Y[:, :k_end], XS[:, :k_end], output_labels=labels,
-                            state_labels=slabels, scenario=scn, controller=controller,
-                            engine="control", method=ivp, completed=completed,
-                            message=message, funnel_breach=breach, clipped=False,
-                            worst_funnel_ratio=worst, wall_time_s=wall,
-                            stats={"rhs_evaluations": None})
+    return dict(time_=tt[:k_end], outputs=Y[:, :k_end], states=XS[:, :k_end],
+                output_labels=labels, state_labels=slabels, scenario=scn,
+                controller=controller, engine="control", method=ivp, completed=completed,
+                message=message, funnel_breach=breach, clipped=False,
+                worst_funnel_ratio=worst, wall_time_s=wall, stats={"rhs_evaluations": None})

@@ -211,22 +211,22 @@ class SweepGrid:
 
 def run_one(spec: dict) -> dict:
     """Simulate one run of a grid and return its result row (no time series)."""
-    from .simulate import simulate
+    from .simulate import simulate_summary
 
     kw = {"speed_kmh": spec["speed_kmh"], "duration": spec["duration"],
           "disturbance": spec["disturbance"], "overrides": spec["params"],
           "output_dt": spec["output_dt"]}
     if spec["scenario"] == "random":
         kw["seed"] = spec["seed"]
-    r = simulate(spec["scenario"], spec["controller"], **kw)
+    r = simulate_summary(spec["scenario"], spec["controller"], **kw)
     row = {"run_id": spec["run_id"], "controller": spec["controller"],
            "scenario": spec["scenario"], "speed_kmh": spec["speed_kmh"],
            "seed": spec["seed"]}
     row.update(spec["params"])
-    row.update({k: r.metrics[k] for k in METRIC_NAMES})
-    fb = r.funnel_breach or {}
-    row.update(completed=r.completed, t_end=r.t_end, breach_signal=fb.get("signal", ""),
-               breach_time=fb.get("time", ""), wall_time_s=r.metrics["wall_time_s"])
+    row.update({k: r[k] for k in METRIC_NAMES})
+    fb = r["funnel_breach"] or {}
+    row.update(completed=r["completed"], t_end=r["t_end"], breach_signal=fb.get("signal", ""),
+               breach_time=fb.get("time", ""), wall_time_s=r["wall_time_s"])
     return row
 
 
