@@ -35,7 +35,7 @@ import numpy as np
 
 from ._jit import jit
 from .controllers import (F_CLIP, F_PPF_ON, F_RHO, fac_funnel, fac_law, fac_update_into,
-                          proposed_law, proposed_xi)
+                          held_force, proposed_law, proposed_xi)
 from .plant import plant_accelerations, plant_output_into
 from .reference import R_BASE, reference_acceleration
 from .roads import (bump_road, disturbance, random_road_rate, road_acceleration, sine_road,
@@ -45,18 +45,19 @@ __all__ = ["ROAD_KINDS", "CONTROLLER_KINDS", "METHODS", "COMMON", "FULL", "rhs",
            "sample_outputs", "funnel_ratio", "integrate"]
 
 ROAD_KINDS = {"random": 0, "bump": 1, "sine": 2, "file": 3}
-# the FAC with PPF is the FAC's kernel with its funnel switched on in the packed vector
-CONTROLLER_KINDS = {"passive": 0, "proposed": 1, "fac": 2, "fac-ppf": 2}
+# the FAC with PPF is the FAC's kernel with its funnel switched on in the packed vector;
+# "held" is a sampled-data controller's command between two samples (ppfctl.sampled)
+CONTROLLER_KINDS = {"passive": 0, "proposed": 1, "fac": 2, "fac-ppf": 2, "held": 3}
 METHODS = {"ros23": 0, "dopri5": 1, "rk4": 2, "euler": 3, "radau": 4}
 
 #: Values of the ``full`` argument of the per-step functions: ``FULL``
 #: compiles every road, controller and method; ``COMMON`` only the random,
-#: bump and sine roads with the passive or proposed controller, integrated by
-#: dopri5 or Radau. The two differ in type, so numba compiles each function
-#: once for each and drops the branches ``if full is not None`` from the
-#: COMMON code, whose per-step functions then make no out-of-line call that
-#: takes an array and so keep no reference counts (see :mod:`ppfctl._jit`):
-#: 2-3x faster per step.
+#: bump and sine roads with the passive, proposed or held controller,
+#: integrated by dopri5 or Radau. The two differ in type, so numba compiles
+#: each function once for each and drops the branches ``if full is not None``
+#: from the COMMON code, whose per-step functions then make no out-of-line
+#: call that takes an array and so keep no reference counts (whose atomic
+#: updates would otherwise dominate a step's cost; see ``ppfctl._jit``).
 COMMON, FULL = None, True
 # the kinds that need FULL
 _FILE_ROAD = ROAD_KINDS["file"]
@@ -95,9 +96,11 @@ def _fac_force(t, X, road_kind, pc, work):
 
 @jit(inline=True)
 def _force(t, X, road_kind, ctrl_kind, pc, work, full):
-    """The controller's force (passive: 0)."""
+    """The controller's force (passive: 0; held: the sampled command through the lag)."""
     if ctrl_kind == 1:
         return proposed_law(t, X, pc)[0]
+    if ctrl_kind == 3:
+        return held_force(t, pc)
     if full is not None:  # FULL
         if ctrl_kind == 2:
             return _fac_force(t, X, road_kind, pc, work)
@@ -184,7 +187,7 @@ def sample_outputs(Y, T, XS, OM, kinds, pp, pr, pc, pw, pd, full):
     :func:`~ppfctl.controllers.proposed_output` and the road blocks); ``full``
     as in :func:`rhs_into`. One call covers a whole run, so that the
     reference counts of its arrays are taken once, not per sample (see
-    :mod:`ppfctl._jit`).
+    ``ppfctl._jit``).
     """
     road_kind = kinds[0]
     ctrl_kind = kinds[1]
@@ -204,7 +207,8 @@ def sample_outputs(Y, T, XS, OM, kinds, pp, pr, pc, pw, pd, full):
                 y[14 + n_c] = v
                 n_c += 1
         else:
-            y[14] = 0.0  # the passive suspension's only output, u = 0
+            # the passive and held controllers' only output, u
+            y[14] = held_force(t, pc) if ctrl_kind == 3 else 0.0
             n_c = 1
             if full is not None:  # FULL
                 if ctrl_kind == 2:
@@ -284,7 +288,7 @@ def _finite(v):
 
 @jit
 def _copy(dst, src):
-    """``dst[:] = src`` without creating a view (see :mod:`ppfctl._jit`)."""
+    """``dst[:] = src`` without creating a view (see ``ppfctl._jit``)."""
     for j in range(src.size):
         dst[j] = src[j]
 
@@ -766,7 +770,7 @@ def integrate(method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_max,
         First instant a funnel was breached and its step (NaN, 0 if never);
         with ``clip`` the run goes on after it.
     worst_ratio : float
-        Largest |xi_i| / delta_i seen at accepted steps.
+        Largest :math:`|\\xi_i|/\\delta_i` seen at accepted steps.
     counters : ndarray
         ``[accepted, rejected, rhs evaluations]``.
     """
@@ -805,7 +809,7 @@ def _integrate(full, method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_
     XS = np.empty((n, nrec))
     OM = np.empty(nrec)
     # state, its derivative, the step's result and the previous accepted step
-    # live in fixed buffers, copied rather than rebound (see :mod:`ppfctl._jit`)
+    # live in fixed buffers, copied rather than rebound (see ``ppfctl._jit``)
     X = X0.copy()
     f = np.empty(n)
     Xn = np.empty(n)

@@ -11,6 +11,10 @@ of the paper that the evidence supports (see the docs' errata page):
 * :class:`PPF` and :class:`ControllerParams` -- eq. (13)-(18), Remark 1.
 * :class:`RandomRoad`, :class:`BumpRoad`, :class:`SineRoad`, :class:`FileRoad`
   and :class:`Disturbance` -- eq. (56), (58), Sec. 4.3, Table 5.
+* :class:`ActuatorParams` -- how the controller is realised: sampling with a
+  zero-order hold, a first-order actuator lag and sensor noise (the paper's
+  ideal continuous controller by default); :func:`plant_mismatch` gives the
+  overrides of a plant that differs from what the controllers assume.
 * :class:`Scenario` -- one of the paper's three test cases (Sec. 4.1-4.3), each
   with its own controller parameters and initial state; any field can be
   overridden by a dotted key such as ``"plant.m_s"`` or
@@ -22,7 +26,9 @@ naming the field and the rule it breaks.
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
+import os
 from dataclasses import dataclass, field
 from typing import Any, Mapping
 
@@ -30,8 +36,9 @@ import numpy as np
 
 __all__ = [
     "SuspensionParams", "BioinspiredParams", "PPF", "ControllerParams", "FACParams",
-    "RandomRoad", "BumpRoad", "SineRoad", "FileRoad", "Disturbance",
-    "Scenario", "paper_scenario", "SCENARIOS", "KMH",
+    "RandomRoad", "BumpRoad", "SineRoad", "FileRoad", "Disturbance", "ActuatorParams",
+    "Scenario", "paper_scenario", "plant_mismatch", "SCENARIOS", "KMH", "PRESETS", "preset",
+    "load_params",
 ]
 
 #: One km/h in m/s (eq. 56 uses V in m/s, NOTES 2).
@@ -308,7 +315,10 @@ class ControllerParams:
         Relative margin used by ``"clip"``: :math:`\\xi` is held within
         :math:`(1 - \\text{margin})` of the bound.
     u_max : float or None
-        Actuator force limit [N] (saturation of eq. 18's output); None: none.
+        Actuator force limit [N]; None: none. The force of every controller
+        (eq. 18 of the proposed one, eq. 38 or 45 of the FACs) is saturated to
+        :math:`[-u_{max}, u_{max}]`, continuous or sampled
+        (:class:`ActuatorParams`); the FAC's adaptive law is not told.
     """
 
     k1: float = 0.01
@@ -353,11 +363,16 @@ class FACParams:
     """Fuzzy adaptive comparator of ref. [31], eq. (38)-(39), with a standard FLS.
 
     The paper specifies only eq. (38)-(39) (NOTES 9); every other choice is a
-    parameter here. The FLS has Gaussian memberships on the two tracking
-    states :math:`x_{s1} = z_1 - y_1`, :math:`x_{s2} = z_2 - y_2` (``n_sets``
-    evenly spaced centres on ``[-range, range]``, width ``width`` times the
-    spacing), product inference over all ``n_sets**2`` rules and
+    parameter here. The FLS has Gaussian memberships on two inputs, the
+    suspension's :math:`(z_1, z_2)` or the tracking states
+    :math:`x_{s1} = z_1 - y_1`, :math:`x_{s2} = z_2 - y_2` (``fls_inputs``;
+    ``n_sets`` evenly spaced centres on ``[-range, range]``, width ``width``
+    times the spacing), product inference over all ``n_sets**2`` rules and
     centre-average defuzzification, so :math:`\\phi` is a partition of unity.
+    The default gains are the best feasible candidate of the grid
+    :data:`ppfctl.experiments.FAC_GRID` on a tuning road (seed 1, not the
+    reported seed 0); ``ppfctl reproduce fac`` shows the grid and how the
+    comparison moves with the rule count and the gains.
     The adaptive law uses the sign that makes :math:`\\dot V \\le 0` for eq. (40)
     (eq. 39 as printed has the opposite sign; see the errata):
     :math:`\\dot{\\hat w} = \\gamma (e_2\\phi - \\sigma\\hat w)`.
@@ -382,15 +397,17 @@ class FACParams:
         :math:`\\chi` of eq. (41) depends.
     """
 
-    lambda1: float = 10.0
-    lambda2: float = 10.0
+    # the best feasible candidate of ppfctl.experiments.FAC_GRID (`ppfctl
+    # reproduce fac` reports it and checks these defaults against it)
+    lambda1: float = 3.0
+    lambda2: float = 1e4
     n_sets: int = 5
     range_z1: float = 0.02
     range_z2: float = 0.2
     width: float = 1.0
-    gamma: float = 1.0
+    gamma: float = 1e4
     sigma: float = 0.0
-    fls_inputs: str = "tracking"
+    fls_inputs: str = "suspension"
 
     def __post_init__(self) -> None:
         o = "fac"
@@ -575,6 +592,94 @@ class Disturbance:
             _fail(o, "enabled", self.enabled, "True or False")
 
 
+# --------------------------------------------------------------------------
+# Realisation of the controller: sampling, actuator lag, sensor noise
+# --------------------------------------------------------------------------
+@dataclass(frozen=True)
+class ActuatorParams:
+    """How the controller reaches the plant: sampling, actuator lag, sensor noise.
+
+    The defaults are the paper's ideal controller: continuous in time, its
+    force applied as computed, the states measured exactly. Setting `period`
+    makes it a sampled-data controller (:mod:`ppfctl.sampled`): at each
+    instant :math:`t_k = k T` it reads the (noisy) states, computes its
+    command :math:`u_k`, and a zero-order hold keeps :math:`u_k` until
+    :math:`t_{k+1}`; with `lag_hz` the applied force :math:`F` follows the
+    held command through :math:`\\dot F = 2\\pi f_a (u_k - F)`, from rest
+    (:math:`F(0) = 0`).
+
+    Parameters
+    ----------
+    period : float or None
+        Sampling period T [s]; None: continuous. :func:`ppfctl.simulate`
+        requires it to be an integer multiple or an integer fraction of the
+        output step, and at most the duration.
+    lag_hz : float or None
+        Bandwidth :math:`f_a` [Hz] of a first-order actuator; None: the force
+        is the held command. Needs `period`.
+    noise_std : tuple of 4 floats
+        Standard deviations of zero-mean Gaussian noise added to the measured
+        plant states :math:`x_1..x_4` [m, m/s, m, m/s], drawn once per sample
+        (the reference states :math:`y_1, y_2` are the controller's own and
+        exact). Non-zero values need `period`.
+    noise_seed : int
+        Seed of the sensor noise: the same seed gives the same numbers.
+
+    Notes
+    -----
+    Force saturation is ``controller.u_max`` (:class:`ControllerParams`), for
+    every controller, continuous or sampled. Mismatch between the plant and
+    what the controllers assume is a plant override with the controller's
+    nominal mass pinned (:func:`plant_mismatch`).
+
+    Examples
+    --------
+    >>> from ppfctl.params import paper_scenario
+    >>> scn = paper_scenario("random").with_overrides(
+    ...     {"actuator.period": "2e-3", "actuator.lag_hz": 30})
+    >>> scn.actuator.sampled, scn.actuator.lag_hz
+    (True, 30.0)
+    """
+
+    period: float | None = None
+    lag_hz: float | None = None
+    noise_std: tuple = (0.0, 0.0, 0.0, 0.0)
+    noise_seed: int = 0
+
+    def __post_init__(self) -> None:
+        o = "actuator"
+        for name in ("period", "lag_hz"):
+            v = getattr(self, name)
+            if v is not None and not (isinstance(v, (int, float)) and not isinstance(v, bool)
+                                      and math.isfinite(v) and v > 0):
+                _fail(o, name, v, "a finite number > 0 or None")
+        try:
+            std = np.asarray(self.noise_std, dtype=float)
+        except (TypeError, ValueError):
+            std = None
+        if std is None or std.shape != (4,):
+            _fail(o, "noise_std", self.noise_std, "4 numbers, one per state x1..x4")
+        if not np.all(np.isfinite(std) & (std >= 0)):
+            _fail(o, "noise_std", self.noise_std, "finite and >= 0")
+        object.__setattr__(self, "noise_std", tuple(float(v) for v in std))
+        if isinstance(self.noise_seed, bool) or not isinstance(
+                self.noise_seed, (int, np.integer)) or self.noise_seed < 0:
+            _fail(o, "noise_seed", self.noise_seed, "an integer >= 0")
+        # lag and noise act on the held command and the samples: they need a
+        # sampled controller (a short period approximates a continuous one)
+        if self.period is None:
+            if self.lag_hz is not None:
+                _fail(o, "lag_hz", self.lag_hz, "None unless actuator.period is set")
+            if any(self.noise_std):
+                _fail(o, "noise_std", self.noise_std,
+                      "zero unless actuator.period is set")
+
+    @property
+    def sampled(self) -> bool:
+        """True for a sampled-data controller (``period`` set)."""
+        return self.period is not None
+
+
 Road = RandomRoad | BumpRoad | SineRoad | FileRoad
 
 
@@ -593,7 +698,7 @@ class Scenario:
     name : str
         ``"random"``, ``"bump"``, ``"sine"`` or ``"file"`` for the paper's
         presets; free text otherwise.
-    plant, reference, controller, fac, road, disturbance
+    plant, reference, controller, fac, road, disturbance, actuator
         The parameter sets.
     x0 : tuple of 4 floats
         Plant initial state :math:`[z_s, \\dot z_s, z_u, \\dot z_u]`.
@@ -613,6 +718,7 @@ class Scenario:
     x0: tuple = (0.0, 0.0, 0.0, 0.0)
     y0: tuple = (0.0, 0.0)
     duration: float = 50.0
+    actuator: ActuatorParams = ActuatorParams()
 
     def __post_init__(self) -> None:
         o = "scenario"
@@ -812,3 +918,154 @@ def paper_scenario(name: str = "random", speed_kmh: float | None = None,
         raise ValueError(f"scenario = {name!r} is invalid: must be one of "
                          + ", ".join(repr(s) for s in SCENARIOS))
     return dataclasses.replace(base, **fields) if fields else base
+
+
+def plant_mismatch(scenario: Scenario, **relative: float) -> dict:
+    """Overrides that make the true plant differ from what the controllers assume.
+
+    The proposed controller uses only :math:`\\theta = 1/m_s`
+    (``controller.m_s_nominal``) and the FACs learn the suspension force, so a
+    mismatch is a change of the plant's parameters with the controller's
+    nominal mass kept where it was. With ``m_s_nominal = None`` the
+    controller follows ``plant.m_s``, and ``plant.m_s`` alone is no mismatch.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The nominal case.
+    **relative : float
+        Relative deviations of :class:`SuspensionParams` fields from their
+        nominal values, e.g. ``m_s=0.2`` (the car is 20 % heavier than the
+        controller believes) or ``k_s3=-0.5`` (half the cubic stiffness).
+
+    Returns
+    -------
+    dict
+        Dotted overrides for :meth:`Scenario.with_overrides`,
+        :func:`ppfctl.simulate` or a sweep's ``params``: the changed plant
+        fields and ``controller.m_s_nominal`` pinned to the nominal mass.
+        On the command line the same is ``--set plant.m_s=288 --set
+        controller.m_s_nominal=240``.
+
+    Raises
+    ------
+    ValueError
+        A key that is not a numeric plant field, or a deviation <= -1 of a
+        field that must stay positive (the message names it).
+
+    Examples
+    --------
+    >>> from ppfctl.params import paper_scenario, plant_mismatch
+    >>> plant_mismatch(paper_scenario("random"), m_s=0.2, k_s3=-0.5)
+    {'plant.m_s': 288.0, 'plant.k_s3': 1585200.0, 'controller.m_s_nominal': 240.0}
+    """
+    numeric = [f.name for f in dataclasses.fields(SuspensionParams)
+               if f.type == "float"]
+    out = {}
+    for name, rel in relative.items():
+        if name not in numeric:
+            raise ValueError(f"mismatch key {name!r} is invalid: must be one of "
+                             + ", ".join(numeric))
+        if not (isinstance(rel, (int, float)) and math.isfinite(rel)):
+            raise ValueError(f"mismatch {name} = {rel!r} is invalid: must be a finite "
+                             "relative deviation")
+        out[f"plant.{name}"] = getattr(scenario.plant, name) * (1.0 + rel)
+    nominal = scenario.controller.m_s_nominal
+    out["controller.m_s_nominal"] = scenario.plant.m_s if nominal is None else nominal
+    scenario.with_overrides(out)  # a field's own rule (e.g. m_s > 0) is checked here
+    return out
+
+
+# --------------------------------------------------------------------------
+# Controller parameter presets (``--params``)
+# --------------------------------------------------------------------------
+#: Named controller parameter sets: ``"paper"`` (the printed sets, no
+#: overrides) and ``"tuned"`` (the random-road set found by ``ppfctl tune``,
+#: package data with the command that produced it).
+PRESETS = {"paper": None, "tuned": "data/tuned_random.json"}
+
+
+def _params_record(text: str, source: str) -> dict:
+    """The ``overrides`` of a parameter file's JSON text, checked."""
+    try:
+        record = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"params = {source!r} is invalid: not JSON ({exc.msg} at line "
+                         f"{exc.lineno})") from None
+    if not isinstance(record, dict) or not isinstance(record.get("overrides"), dict):
+        raise ValueError(f"params = {source!r} is invalid: must be a JSON object with an "
+                         "'overrides' object of dotted keys (as ppfctl tune writes)")
+    overrides = record["overrides"]
+    # every key and value must make a valid scenario before anything runs
+    paper_scenario("random").with_overrides(overrides)
+    return overrides
+
+
+def preset(name: str = "tuned") -> dict:
+    """The dotted overrides of a named controller parameter set.
+
+    Parameters
+    ----------
+    name : {"paper", "tuned"}
+        ``"paper"``: the printed sets of Sec. 4 (no overrides; the default of
+        every command). ``"tuned"``: the random-road set shipped in
+        ``ppfctl/data/tuned_random.json``, found by ``ppfctl tune`` (the file
+        records the command).
+
+    Returns
+    -------
+    dict
+        Dotted keys for :meth:`Scenario.with_overrides` (``controller.*``).
+
+    Raises
+    ------
+    ValueError
+        An unknown name.
+
+    Examples
+    --------
+    >>> from ppfctl.params import paper_scenario, preset
+    >>> preset("paper")
+    {}
+    >>> scn = paper_scenario("random").with_overrides(preset("tuned"))
+    >>> scn.controller.k3 != paper_scenario("random").controller.k3
+    True
+    """
+    if name not in PRESETS:
+        raise ValueError(f"preset = {name!r} is invalid: must be one of "
+                         + ", ".join(repr(p) for p in PRESETS))
+    if PRESETS[name] is None:
+        return {}
+    from importlib import resources
+
+    text = resources.files("ppfctl").joinpath(PRESETS[name]).read_text()
+    return _params_record(text, name)
+
+
+def load_params(spec: str) -> dict:
+    """Overrides of ``--params``: a preset name or a ``params.json`` file.
+
+    Parameters
+    ----------
+    spec : str
+        ``"paper"``, ``"tuned"`` (:func:`preset`) or the path of a JSON file
+        with an ``"overrides"`` object, such as ``DIR/params.json`` of
+        ``ppfctl tune``.
+
+    Raises
+    ------
+    ValueError
+        A missing or unreadable file, bad JSON, or an override that is not a
+        valid parameter (the message names the file and the rule).
+    """
+    if spec in PRESETS:
+        return preset(spec)
+    if not os.path.isfile(spec):
+        raise ValueError(f"params = {spec!r} is invalid: must be "
+                         + ", ".join(repr(p) for p in PRESETS) + " or an existing file")
+    try:
+        with open(spec) as fh:
+            text = fh.read()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ValueError(f"params = {spec!r} is invalid: cannot read it ({exc})") from None
+    return _params_record(text, spec)

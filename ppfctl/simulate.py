@@ -135,7 +135,7 @@ def resolve_scenario(scenario: Scenario | str = "random", *,
                      speed_kmh: float | None = None, duration: float | None = None,
                      seed: int | None = None, x0=None, disturbance: bool | None = None,
                      overrides: Mapping[str, Any] | None = None) -> Scenario:
-    """A :class:`Scenario` from a name or object plus the common overrides.
+    """A :class:`~ppfctl.params.Scenario` from a name or object plus the common overrides.
 
     Explicit arguments are applied first, then `overrides` (dotted keys).
     """
@@ -173,15 +173,17 @@ _PPF_CONTROLLERS = ("proposed", "fac-ppf")
 _DENSE = ("dopri5",)
 
 
-def _grid(scn: Scenario, output_dt: float, dense: bool, params: dict):
+def _grid(scn: Scenario, output_dt: float, dense: bool, params: dict,
+          extra_breaks: np.ndarray | None = None):
     """Output instants, integration stops and the held noise value on each interval.
 
     `params` is the run's :func:`~ppfctl.closedloop.loop_params` (the noise
     samples come from it, so they are drawn once per run).
 
     The stops are the input discontinuities (hold instants of the random road,
-    the end of the bump, the samples of a file road) and, unless `dense`, the
-    output instants as well.
+    the end of the bump, the samples of a file road, and `extra_breaks`: the
+    instants of a sampled controller) and, unless `dense`, the output instants
+    as well.
     """
     T = scn.duration
     n = int(math.floor(T / output_dt + 1e-9))
@@ -197,6 +199,8 @@ def _grid(scn: Scenario, output_dt: float, dense: bool, params: dict):
         breaks = np.array([road.length / road.speed])
     elif isinstance(road, FileRoad):
         breaks = road.t
+    if extra_breaks is not None:
+        breaks = np.concatenate((breaks, extra_breaks))
     breaks = breaks[(breaks > 0) & (breaks < T)]
     base = t_out if not dense else np.array([0.0, T])
     stops = np.sort(np.concatenate((base, breaks)))
@@ -330,6 +334,10 @@ def simulate(scenario: Scenario | str = "random", controller: str = "proposed", 
 
     Notes
     -----
+    A scenario with a sampled controller (``actuator.period``, see
+    :class:`~ppfctl.params.ActuatorParams`) runs sample by sample in
+    :func:`ppfctl.sampled.simulate_sampled`, with the same arguments.
+
     A normalised error leaving its funnel makes the log barrier of eq. (12)
     singular. The run then stops at the last accepted step and reports the
     signal and time (``funnel_breach``); with
@@ -344,12 +352,11 @@ def simulate(scenario: Scenario | str = "random", controller: str = "proposed", 
     >>> sorted(r.metrics)[:3]
     ['max_deflection', 'max_force', 'max_tyre_load_ratio']
     """
-    return SimulationResult(**_run(scenario, controller, speed_kmh=speed_kmh,
-                                   duration=duration, seed=seed, x0=x0,
-                                   disturbance=disturbance, overrides=overrides,
-                                   engine=engine, method=method, rtol=rtol, atol=atol,
-                                   output_dt=output_dt, h=h, h_max=h_max,
-                                   max_steps=max_steps))
+    run = _run(scenario, controller, speed_kmh=speed_kmh, duration=duration, seed=seed,
+               x0=x0, disturbance=disturbance, overrides=overrides, engine=engine,
+               method=method, rtol=rtol, atol=atol, output_dt=output_dt, h=h, h_max=h_max,
+               max_steps=max_steps)
+    return run if isinstance(run, SimulationResult) else SimulationResult(**run)
 
 
 def simulate_summary(scenario: Scenario | str = "random", controller: str = "proposed",
@@ -370,6 +377,8 @@ def simulate_summary(scenario: Scenario | str = "random", controller: str = "pro
     True
     """
     r = _run(scenario, controller, **kwargs)
+    if isinstance(r, SimulationResult):
+        return r.summary()
     m = _metrics(r["time_"], r["outputs"], r["output_labels"], r["wall_time_s"])
     t_end = r["time_"][-1] if len(r["time_"]) else 0.0
     return _summary(m, r["completed"], t_end, r["funnel_breach"], r["clipped"],
@@ -379,10 +388,18 @@ def simulate_summary(scenario: Scenario | str = "random", controller: str = "pro
 def _run(scenario, controller, *, speed_kmh=None, duration=None, seed=None, x0=None,
          disturbance=None, overrides=None, engine="default", method="auto", rtol=1e-6,
          atol=1e-9, output_dt=1e-3, h=None, h_max=None, max_steps=50_000_000) -> dict:
-    """One run of :func:`simulate` as the keyword arguments of :class:`SimulationResult`."""
+    """One run of :func:`simulate` as the keyword arguments of :class:`SimulationResult`
+    (a sampled controller's run, from :func:`ppfctl.sampled.simulate_sampled`, as
+    the result itself)."""
     _validate(controller, engine, method, rtol, atol, output_dt, h, h_max, max_steps)
     scn = resolve_scenario(scenario, speed_kmh=speed_kmh, duration=duration, seed=seed,
                            x0=x0, disturbance=disturbance, overrides=overrides)
+    if scn.actuator.sampled:
+        from .sampled import simulate_sampled  # it builds on this module
+
+        return simulate_sampled(scn, controller, engine=engine, method=method, rtol=rtol,
+                                atol=atol, output_dt=output_dt, h=h, h_max=h_max,
+                                max_steps=max_steps)
     if method == "auto":
         # the PPF loops are stiff near their funnel walls; passive and FAC are not
         method = "radau" if controller in _PPF_CONTROLLERS else "dopri5"

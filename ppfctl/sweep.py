@@ -210,15 +210,29 @@ class SweepGrid:
 
 
 def run_one(spec: dict) -> dict:
-    """Simulate one run of a grid and return its result row (no time series)."""
-    from .simulate import simulate_summary
+    """Simulate one run of a grid and return its result row (no time series).
+
+    `spec` is a dict of :meth:`SweepGrid.runs`. Optional entries:
+    ``"attributes"`` names further :class:`~ppfctl.simulate.SimulationResult`
+    attributes to copy into the row (``("worst_funnel_ratio",)`` for
+    :mod:`ppfctl.tune`), ``"options"`` more keyword arguments of
+    :func:`~ppfctl.simulate.simulate` (``{"max_steps": 100000}``). Without
+    attributes only the run's summary is made
+    (:func:`~ppfctl.simulate.simulate_summary`), not its time response.
+    """
+    from .simulate import simulate, simulate_summary
 
     kw = {"speed_kmh": spec["speed_kmh"], "duration": spec["duration"],
           "disturbance": spec["disturbance"], "overrides": spec["params"],
-          "output_dt": spec["output_dt"]}
+          "output_dt": spec["output_dt"], **spec.get("options", {})}
     if spec["scenario"] == "random":
         kw["seed"] = spec["seed"]
-    r = simulate_summary(spec["scenario"], spec["controller"], **kw)
+    attributes = spec.get("attributes", ())
+    if attributes:
+        result = simulate(spec["scenario"], spec["controller"], **kw)
+        r = result.summary()
+    else:
+        r = simulate_summary(spec["scenario"], spec["controller"], **kw)
     row = {"run_id": spec["run_id"], "controller": spec["controller"],
            "scenario": spec["scenario"], "speed_kmh": spec["speed_kmh"],
            "seed": spec["seed"]}
@@ -227,6 +241,8 @@ def run_one(spec: dict) -> dict:
     fb = r["funnel_breach"] or {}
     row.update(completed=r["completed"], t_end=r["t_end"], breach_signal=fb.get("signal", ""),
                breach_time=fb.get("time", ""), wall_time_s=r["wall_time_s"])
+    for name in attributes:
+        row[name] = getattr(result, name)
     return row
 
 
@@ -236,7 +252,8 @@ def _default_workers() -> int:
 
 
 def run_batch(specs: Sequence[dict], workers: int | None = None, scheduler: Any = None,
-              on_result: Callable[[dict], None] | None = None) -> list[dict]:
+              on_result: Callable[[dict], None] | None = None,
+              runner: Callable[[dict], dict] = run_one) -> list[dict]:
     """Run `specs` (as from :meth:`SweepGrid.runs`) and return their rows.
 
     Parameters
@@ -250,6 +267,10 @@ def run_batch(specs: Sequence[dict], workers: int | None = None, scheduler: Any 
         that cluster, whose workers must have ppfctl installed.
     on_result : callable, optional
         Called with each row as soon as its run finishes (in completion order).
+    runner : callable
+        Turns one spec into its row (default :func:`run_one`); another one, a
+        module-level function so that workers can import it, runs other
+        experiments on the same pool (:func:`ppfctl.degrade.degradation`).
 
     Returns
     -------
@@ -270,7 +291,7 @@ def run_batch(specs: Sequence[dict], workers: int | None = None, scheduler: Any 
 
         client = scheduler if isinstance(scheduler, Client) else Client(scheduler)
         try:
-            futures = client.map(run_one, list(specs), pure=False)
+            futures = client.map(runner, list(specs), pure=False)
             for fut in dask_completed(futures):
                 take(fut.result())
         finally:
@@ -280,13 +301,13 @@ def run_batch(specs: Sequence[dict], workers: int | None = None, scheduler: Any 
     workers = _default_workers() if workers is None else int(workers)
     if workers <= 1:
         for spec in specs:
-            take(run_one(spec))
+            take(runner(spec))
         return rows
     import multiprocessing as mp
 
     ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else None
     with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
-        futures = [pool.submit(run_one, s) for s in specs]
+        futures = [pool.submit(runner, s) for s in specs]
         try:
             for fut in as_completed(futures):
                 take(fut.result())
