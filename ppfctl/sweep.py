@@ -216,26 +216,33 @@ def run_one(spec: dict) -> dict:
     ``"attributes"`` names further :class:`~ppfctl.simulate.SimulationResult`
     attributes to copy into the row (``("worst_funnel_ratio",)`` for
     :mod:`ppfctl.tune`), ``"options"`` more keyword arguments of
-    :func:`~ppfctl.simulate.simulate` (``{"max_steps": 100000}``).
+    :func:`~ppfctl.simulate.simulate` (``{"max_steps": 100000}``). Without
+    attributes only the run's summary is made
+    (:func:`~ppfctl.simulate.simulate_summary`), not its time response.
     """
-    from .simulate import simulate
+    from .simulate import simulate, simulate_summary
 
     kw = {"speed_kmh": spec["speed_kmh"], "duration": spec["duration"],
           "disturbance": spec["disturbance"], "overrides": spec["params"],
           "output_dt": spec["output_dt"], **spec.get("options", {})}
     if spec["scenario"] == "random":
         kw["seed"] = spec["seed"]
-    r = simulate(spec["scenario"], spec["controller"], **kw)
+    attributes = spec.get("attributes", ())
+    if attributes:
+        result = simulate(spec["scenario"], spec["controller"], **kw)
+        r = result.summary()
+    else:
+        r = simulate_summary(spec["scenario"], spec["controller"], **kw)
     row = {"run_id": spec["run_id"], "controller": spec["controller"],
            "scenario": spec["scenario"], "speed_kmh": spec["speed_kmh"],
            "seed": spec["seed"]}
     row.update(spec["params"])
-    row.update({k: r.metrics[k] for k in METRIC_NAMES})
-    fb = r.funnel_breach or {}
-    row.update(completed=r.completed, t_end=r.t_end, breach_signal=fb.get("signal", ""),
-               breach_time=fb.get("time", ""), wall_time_s=r.metrics["wall_time_s"])
-    for name in spec.get("attributes", ()):
-        row[name] = getattr(r, name)
+    row.update({k: r[k] for k in METRIC_NAMES})
+    fb = r["funnel_breach"] or {}
+    row.update(completed=r["completed"], t_end=r["t_end"], breach_signal=fb.get("signal", ""),
+               breach_time=fb.get("time", ""), wall_time_s=r["wall_time_s"])
+    for name in attributes:
+        row[name] = getattr(result, name)
     return row
 
 
