@@ -12,29 +12,46 @@ import platform
 import time
 
 import ppfctl
+from ppfctl.params import preset
 
 
-def timed(*args, **kw):
-    ppfctl.simulate(*args, **dict(kw, duration=0.05))  # load numba's cache
-    t0 = time.perf_counter()
-    r = ppfctl.simulate(*args, **kw)
-    return r, time.perf_counter() - t0
+def timed(*args, repeat=3, **kw):
+    """The run and its best wall time of `repeat` (after loading numba's cache)."""
+    ppfctl.simulate(*args, **dict(kw, duration=0.05))
+    walls = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        r = ppfctl.simulate(*args, **kw)
+        walls.append(time.perf_counter() - t0)
+    return r, min(walls)
+
+
+CONVERGENCE_METRICS = ("rms_acc", "max_tyre_load_ratio", "max_deflection", "rms_acc_wk")
 
 
 def single_runs():
+    """50 s runs, each with its convergence check: the largest relative change
+    of its metrics when rtol and atol are halved (the speed issue's "converged"
+    means below 0.5 %)."""
     print("\n| run (50 s horizon, random road, seed 0) | rtol | simulated [s] | wall [s] "
-          "| x real time | outcome | steps |")
-    print("|---|---:|---:|---:|---:|---|---:|")
-    for controller, speed in [("passive", 100), ("proposed", 100), ("proposed", 60),
-                              ("proposed", 40), ("proposed", 20)]:
+          "| x real time | outcome | steps | change at rtol/2 |")
+    print("|---|---:|---:|---:|---:|---|---:|---:|")
+    cases = [("passive", 100, None), ("proposed", 100, None), ("proposed", 60, None),
+             ("proposed", 40, None), ("proposed", 20, None), ("proposed", 100, "tuned"),
+             ("proposed", 20, "tuned"), ("fac", 100, None)]
+    for controller, speed, params in cases:
+        overrides = preset(params) if params else None
         for rtol in (1e-6, 1e-4):
-            r, wall = timed("random", controller, speed_kmh=speed, rtol=rtol,
-                            atol=rtol * 1e-3)
+            kw = dict(speed_kmh=speed, overrides=overrides)
+            r, wall = timed("random", controller, rtol=rtol, atol=rtol * 1e-3, **kw)
+            half = ppfctl.simulate("random", controller, rtol=rtol / 2, atol=rtol * 5e-4, **kw)
+            change = max(abs(half.metrics[k] / r.metrics[k] - 1) for k in CONVERGENCE_METRICS)
             outcome = ("completes" if r.completed else
                        f"{r.funnel_breach['signal']} breach at {r.funnel_breach['time']:.3f} s")
-            print(f"| {controller} {speed} km/h | {rtol:g} | {r.t_end:g} | {wall:.3f} | "
-                  f"{r.t_end / wall:.0f} | {outcome} | {r.stats['accepted_steps']} |",
-                  flush=True)
+            label = f"{controller}{' (' + params + ')' if params else ''} {speed} km/h"
+            print(f"| {label} | {rtol:g} | {r.t_end:g} | {wall:.3f} | "
+                  f"{r.t_end / wall:.0f} | {outcome} | {r.stats['accepted_steps']} | "
+                  f"{change:.1e} |", flush=True)
 
 
 def against_control():
