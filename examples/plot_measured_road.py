@@ -46,8 +46,8 @@ print(open(path).read()[:60])
 # At 36 km/h (10 m/s) the 40 m take 4 s. ``zr_dot`` is not in the file, so it
 # is the finite-difference gradient of ``zr``. The road replaces the random
 # road of Sec. 4.1; everything else is the paper's parameter set. The
-# proposed controller, with the parameters tuned for the random road, does
-# not get past the speed bump: :math:`\xi_3` leaves its funnel there and the
+# proposed controller, with the parameters the paper printed for the random
+# road, does not get past the speed bump: :math:`\xi_3` leaves its funnel there and the
 # run stops (``funnel_breach``), while the passive car drives on.
 road = read_road_csv(path, speed_kmh=36.0)
 print(road.t[-1], road.source)
