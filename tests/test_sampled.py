@@ -43,7 +43,9 @@ def test_defaults_leave_results_unchanged(scenario, controller, monkeypatch):
         raise AssertionError("the default actuator took the sampled path")
     monkeypatch.setattr(ppfctl.sampled, "simulate_sampled", refuse)
     duration, rms, acc_sum, u_sum = BEFORE_ACTUATOR[scenario, controller]
-    r = ppfctl.simulate(scenario, controller, duration=duration)
+    # recorded when method="auto" still meant dopri5 for the FAC
+    method = "dopri5" if controller == "fac" else "auto"
+    r = ppfctl.simulate(scenario, controller, duration=duration, method=method)
     assert r.scenario.actuator == ActuatorParams()
     assert r.metrics["rms_acc"] == pytest.approx(rms, rel=1e-12)
     assert r["zs_ddot"].sum() == pytest.approx(acc_sum, rel=1e-12)
