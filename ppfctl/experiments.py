@@ -250,9 +250,10 @@ def timing_table(table: str, runs: RunCache, seed: int = 0) -> list[dict]:
         ratio = cost["fac"][0] / cost["proposed"][0]
         rows.append({"speed_kmh": v, "controller": "fac/proposed"}
                     | compare(paper_ratio, ratio,
-                              "per simulated second; compiled, the FLS's rules cost "
-                              "little (per-evaluation ratio); the high-gain FAC and the "
-                              "proposed loop near its walls are both stiff, which costs steps")
+                              "per simulated second; both loops are stiff and run with "
+                              "Radau, whose cost per evaluation grows with the state (32 "
+                              "FAC states, 7 proposed: the per-evaluation ratio); the "
+                              "control laws alone differ by about 4x (benchmarks/)")
                     | {"per_evaluation_ratio": cost["fac"][1] / cost["proposed"][1]})
     return rows
 
