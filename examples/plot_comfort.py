@@ -3,7 +3,8 @@ Ride comfort: ISO 2631 weighting, PSD and transmissibility
 ==========================================================
 
 The passive suspension, the fuzzy adaptive comparator (FAC) and the
-approximation-free controller on the paper's random road at 100 km/h
+approximation-free controller (the paper's printed set and the ``tuned``
+preset of ``ppfctl tune``) on the paper's random road at 100 km/h
 (seed 0, 30 s), judged by ISO 2631-1: the :math:`W_k`-weighted RMS
 acceleration :math:`a_w`, the vibration dose value and the standard's comfort
 reaction; then the spectra behind those numbers and the Bode plots of the
@@ -16,8 +17,8 @@ are labelled so; they are not comparable to the 30 s runs, least of all the
 VDV, which accumulates with time.
 """
 # %%
-# Three runs
-# ----------
+# Four runs
+# ---------
 import os
 import tempfile
 
@@ -26,9 +27,12 @@ import matplotlib.image as mpimg
 
 import ppfctl
 from ppfctl import comfort, plotting
+from ppfctl.params import preset
 
 runs = {c: ppfctl.simulate("random", c, speed_kmh=100, seed=0, duration=30.0)
         for c in ("passive", "fac", "proposed")}
+runs["tuned"] = ppfctl.simulate("random", "proposed", speed_kmh=100, seed=0, duration=30.0,
+                                overrides=preset("tuned"))
 for name, r in runs.items():
     m = r.metrics
     print(f"{name:9s} t_end {r.t_end:5.2f} s  RMS {m['rms_acc']:.4f}  "
