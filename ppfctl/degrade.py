@@ -22,7 +22,7 @@ from .plotting import _save, plt
 from .simulate import simulate
 from .sweep import run_batch
 
-__all__ = ["RATES_HZ", "LAGS_HZ", "BASE_HZ", "U_MAX", "SENSOR_NOISE", "MISMATCH",
+__all__ = ["RATES_HZ", "LAGS_HZ", "BASE_HZ", "OUTPUT_DT", "U_MAX", "SENSOR_NOISE", "MISMATCH",
            "CONDITIONS", "systems", "degradation", "format_degradation",
            "plot_degradation"]
 
@@ -99,9 +99,17 @@ def systems() -> list[tuple[str, str, Scenario]]:
     return out
 
 
+#: Output step of every run [s]: at least two outputs per hold at the 5 kHz
+#: and slower rates of :data:`CONDITIONS` (a divisor of every period), since
+#: with one output per hold the record is a one-point midpoint rule of a
+#: signal that jumps at each update (the tuned preset held at 1 kHz reads
+#: 10 % low with 1 kHz outputs; see :func:`~ppfctl.sampled.sample_instants`).
+OUTPUT_DT = 1e-4
+
+
 def _run_condition(spec: dict) -> dict:
     """One row: a run of `spec` (see :func:`degradation`) and its figures."""
-    r = simulate(spec["scenario"], spec["controller"])
+    r = simulate(spec["scenario"], spec["controller"], output_dt=OUTPUT_DT)
     fb = r.funnel_breach
     if r.completed:
         stop = ""

@@ -67,7 +67,20 @@ _TOL = 1e-11
 
 def sample_instants(actuator: ActuatorParams, duration: float,
                     output_dt: float) -> np.ndarray:
-    """The sampling instants :math:`t_0 = 0, t_1, ...` and the horizon as last entry.
+    """The instants at which the controller computes a command, and the horizon.
+
+    The controller acts at :math:`t = 0` and then every period from an offset
+    :math:`\\tau = \\min(T, \\Delta t_{out})/2`: its clock runs half an output
+    step (or half a period, when the period is the shorter) out of phase
+    with the output grid, as an unsynchronised data logger's would. Output
+    instants locked to the updates would see each hold interval at the same
+    phase, right after its update: every metric is an integral over time
+    (eq. 57), and the acceleration under a held force is a jump at the update
+    followed by a fast transient, so such a record reads the RMS low -- by
+    82 % for the ``tuned`` preset held at 1 kHz with 1 kHz outputs, 8 % at
+    10 kHz, and still 7 % with ten outputs per hold. With the offset every
+    output stands at the midpoint of its share of a hold interval, which
+    makes the record a midpoint rule, second order in the output step.
 
     Parameters
     ----------
@@ -79,23 +92,23 @@ def sample_instants(actuator: ActuatorParams, duration: float,
     Returns
     -------
     ndarray
-        ``[0, T, 2T, ..., duration]``; the last interval is shorter when the
-        duration is not a multiple of the period.
+        ``[0, tau, tau + T, tau + 2T, ..., duration]``; the first interval is
+        ``tau`` long, the last one shorter when the horizon ends inside a hold.
 
     Raises
     ------
     ValueError
         A period longer than the duration, or one that is neither an integer
-        multiple nor an integer fraction of `output_dt` (then some output
-        instants would fall at arbitrary phases of the hold, and the held
-        outputs would alias).
+        multiple nor an integer fraction of `output_dt` (then the outputs
+        would fall at drifting phases of the hold and the held outputs would
+        alias).
 
     Examples
     --------
     >>> from ppfctl.params import ActuatorParams
     >>> from ppfctl.sampled import sample_instants
     >>> sample_instants(ActuatorParams(period=2e-3), 0.005, 1e-3)
-    array([0.   , 0.002, 0.004, 0.005])
+    array([0.    , 0.0005, 0.0025, 0.0045, 0.005 ])
     """
     period = actuator.period
     if period is None:
@@ -109,10 +122,9 @@ def sample_instants(actuator: ActuatorParams, duration: float,
         raise ValueError(f"actuator.period = {period!r} is invalid: must be an integer "
                          f"multiple or an integer fraction of output_dt = {output_dt!r} "
                          f"(ratio {ratio:.6g})")
-    n = int(math.ceil(duration / period - 1e-9))
-    ts = np.arange(n + 1) * period
-    ts[-1] = duration
-    return ts
+    tau = 0.5 * min(period, output_dt)
+    n = int(math.ceil((duration - tau) / period - 1e-9))
+    return np.concatenate(([0.0], tau + np.arange(n) * period, [duration]))
 
 
 def held_loop(scenario: Scenario, name: str = "sampled_loop") -> control.InterconnectedSystem:

@@ -9,7 +9,8 @@ import ppfctl.sampled
 from ppfctl.cli import main
 from ppfctl.closedloop import loop_params
 from ppfctl.controllers import held_block, held_force, held_params, pack_held
-from ppfctl.params import ActuatorParams, paper_scenario, plant_mismatch
+from ppfctl.params import ActuatorParams, paper_scenario, plant_mismatch, preset
+from ppfctl.sampled import sample_instants
 
 # a FAC slow enough to sample at 1 kHz (the default lambda2 = 1e4 puts the
 # sampled loop's pole at 1 - lambda2 T: unstable beyond T = 0.2 ms)
@@ -59,7 +60,8 @@ def test_labels_are_those_of_the_continuous_run(controller, extra):
     b = _sampled(controller, 0.02, period=1e-3, extra=extra)
     assert b.output_labels == a.output_labels
     assert b.state_labels == a.state_labels
-    assert b.outputs.shape == a.outputs.shape and b.stats["samples"] == 20
+    # updates at 0 and every 1 ms from the half-step offset 0.5 ms: 21 in 20 ms
+    assert b.outputs.shape == a.outputs.shape and b.stats["samples"] == 21
     assert np.all(np.isfinite(b.outputs)) and np.all(np.isfinite(b.states))
 
 
@@ -75,18 +77,20 @@ def test_zoh_converges_to_the_continuous_run(controller, extra):
     assert b.metrics["rms_acc"] == pytest.approx(a.metrics["rms_acc"], rel=1e-3)
     for k, label in enumerate(a.output_labels):
         scale = np.max(np.abs(a.outputs[k])) + 1e-12
-        # (the last output is the left limit at the horizon: the command of
-        # the last sample, one period old)
+        # (the last output is the left limit at the horizon; every output
+        # stands mid-hold, where the held command is half a period old)
         np.testing.assert_allclose(b.outputs[k, :-1], a.outputs[k, :-1], rtol=0,
-                                   atol=1e-3 * scale, err_msg=label)
+                                   atol=2e-3 * scale, err_msg=label)
 
 
 def test_fac_weights_are_discrete_states():
     """The FAC's weights change at the samples only."""
     r = _sampled("fac", 0.02, period=2e-3, extra=SOFT_FAC)
-    changes = r.time[np.flatnonzero(np.diff(r["w12"]) != 0) + 1] / 2e-3
-    assert changes.size >= 8  # (at rest the first sample does not adapt)
-    np.testing.assert_allclose(changes, np.round(changes), atol=1e-9)
+    ts = sample_instants(r.scenario.actuator, 0.02, 1e-3)
+    hold = np.searchsorted(ts, r.time, side="right")  # the hold each output is in
+    changed = np.diff(r["w12"]) != 0
+    assert changed.sum() >= 8  # (at rest the first sample does not adapt)
+    assert np.all(np.diff(hold)[changed] > 0)  # a change only across an update
 
 
 def test_held_force_is_the_lag_response():
@@ -112,16 +116,19 @@ def test_lag_is_continuous_and_converges_to_no_lag():
         scale = np.max(np.abs(none.states[k])) + 1e-12
         np.testing.assert_allclose(fast.states[k], none.states[k], rtol=0,
                                    atol=1e-6 * scale, err_msg=label)
-    np.testing.assert_allclose(fast["u"][1::2], none["u"][1::2], rtol=0,
+    # (updates at 0.25 ms + k T: every output is T/4 or more past one)
+    np.testing.assert_allclose(fast["u"], none["u"], rtol=0,
                                atol=1e-5 * np.max(np.abs(none["u"])))
-    # a 10 Hz lag: F(t_k + T/2) and F(t_k + T) give the held command u_k, with
-    # which the exact response continues: F is continuous through the samples
-    q = math.exp(-2 * math.pi * 10.0 * 0.5e-3)
+    # a 10 Hz lag: each hold's outputs at T/4 and 3T/4 past its update give
+    # its command u_k; the exact response then ends the hold where the next
+    # one starts: F is continuous through the updates
+    r = math.exp(-2 * math.pi * 10.0 * 0.25e-3)
     F = slow["u"]
-    f0, fh, f1 = F[0:-1:2], F[1::2], F[2::2]
-    u = (fh - q * f0) / (1 - q)
-    np.testing.assert_allclose(f1, u + q * q * (f0 - u), rtol=0,
-                               atol=1e-9 * np.max(np.abs(F)))
+    fa, fb = F[1:-1:2], F[2::2]
+    u = (fb - r * r * fa) / (1 - r * r)
+    end = u + (fb - u) * r
+    start = u + (fa - u) / r
+    np.testing.assert_allclose(end[:-1], start[1:], rtol=0, atol=1e-9 * np.max(np.abs(F)))
     assert np.max(np.abs(np.diff(F))) < np.max(np.abs(np.diff(none["u"])))
     assert F[0] == 0.0  # the actuator starts at rest
 
@@ -211,7 +218,8 @@ def test_breach_is_reported_at_a_sample_without_nan():
     assert not r.completed
     assert r.funnel_breach["signal"] == "xi3"
     t = r.funnel_breach["time"]
-    assert 0 < t < 2.0 and t / 1e-3 == pytest.approx(round(t / 1e-3), abs=1e-6)
+    k = (t - 0.5e-3) / 1e-3  # updates at 0.5 ms + k T
+    assert 0 < t < 2.0 and k == pytest.approx(round(k), abs=1e-6)
     assert r.t_end < t and "funnel breach: xi3" in r.message
     assert np.all(np.isfinite(r.outputs)) and np.all(np.isfinite(r.states))
     assert r.worst_funnel_ratio >= 1.0
@@ -291,3 +299,15 @@ def test_degradation_rows_and_cli(tmp_path, capsys):
     assert text.count("| continuous (ideal) |") == len(systems())
     assert main(["degrade", "--workers", "0"]) == 2
     assert plot_degradation(rows, tmp_path / "again.png").endswith("again.png")
+
+
+def test_outputs_out_of_phase_with_the_updates_give_an_unbiased_rms():
+    """The acceleration jumps at each update; outputs locked to the updates
+    read the RMS 8 % low for the tuned set at 10 kHz (82 % at 1 kHz). With
+    the half-step offset of the controller's clock, 1 kHz outputs of a
+    10 kHz hold agree with a record of ten outputs per hold."""
+    over = preset("tuned") | {"actuator.period": 1e-4}
+    coarse, fine = (ppfctl.simulate("random", "proposed", duration=2.0, output_dt=dt,
+                                    overrides=over) for dt in (1e-3, 1e-5))
+    assert coarse.completed and fine.completed
+    assert coarse.metrics["rms_acc"] == pytest.approx(fine.metrics["rms_acc"], rel=5e-3)
