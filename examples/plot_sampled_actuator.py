@@ -28,7 +28,9 @@ import ppfctl
 from ppfctl.params import paper_scenario, plant_mismatch
 
 rates = {"continuous": None, "10 kHz": 1e-4, "5 kHz": 2e-4, "2 kHz": 5e-4}
-runs = {label: ppfctl.simulate("random", "fac", duration=1.0,
+# outputs at 50 kHz: several per hold, so that RMS values see what the car
+# does within a hold (the controller's clock runs out of phase with them)
+runs = {label: ppfctl.simulate("random", "fac", duration=1.0, output_dt=2e-5,
                                overrides={"actuator.period": period})
         for label, period in rates.items()}
 for label, r in runs.items():
@@ -38,10 +40,9 @@ for label, r in runs.items():
 # %%
 # At 2 kHz the loop is lost within a few milliseconds: the force grows
 # fourfold every sample until the integration gives up (the run reports
-# where). At 5 kHz and 10 kHz the FAC keeps the car. Over this first second
-# the held loops are even smoother than the continuous one (the hold delays
-# and damps its ripple); over the paper's 50 s the hold costs 2 %
-# (10 kHz) and 16 % (5 kHz) of RMS acceleration (``ppfctl degrade``).
+# where). At 5 kHz and 10 kHz the FAC keeps the car, at a price: over this
+# first second the RMS acceleration rises by 4 % (10 kHz) and 15 % (5 kHz);
+# over the paper's 50 s by less (``ppfctl degrade``).
 fig, axes = plt.subplots(2, 1, figsize=(7, 6))
 for label, r in runs.items():
     keep = r.time <= 0.03

@@ -99,12 +99,13 @@ def systems() -> list[tuple[str, str, Scenario]]:
     return out
 
 
-#: Output step of every run [s]: at least two outputs per hold at the 5 kHz
-#: and slower rates of :data:`CONDITIONS` (a divisor of every period), since
-#: with one output per hold the record is a one-point midpoint rule of a
-#: signal that jumps at each update (the tuned preset held at 1 kHz reads
-#: 10 % low with 1 kHz outputs; see :func:`~ppfctl.sampled.sample_instants`).
-OUTPUT_DT = 1e-4
+#: Output step of every run [s]: five outputs per hold at the fastest rate
+#: of :data:`CONDITIONS` (a divisor of every period). The acceleration
+#: jumps at each update and then moves fast, and an integral over the record
+#: is a midpoint rule on each hold: with one output per hold the FAC at
+#: 10 kHz reads 4 % low and the tuned set at 1 kHz 10 % low; with five,
+#: 0.2 % (see :func:`~ppfctl.sampled.sample_instants`).
+OUTPUT_DT = 2e-5
 
 
 def _run_condition(spec: dict) -> dict:

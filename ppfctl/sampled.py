@@ -80,7 +80,11 @@ def sample_instants(actuator: ActuatorParams, duration: float,
     82 % for the ``tuned`` preset held at 1 kHz with 1 kHz outputs, 8 % at
     10 kHz, and still 7 % with ten outputs per hold. With the offset every
     output stands at the midpoint of its share of a hold interval, which
-    makes the record a midpoint rule, second order in the output step.
+    makes the record a midpoint rule, second order in the output step. With
+    one output per hold, or fewer, it is a one-point rule at mid-hold, which
+    misses what the state does within a hold: record several outputs per
+    hold for RMS values of a fast loop (the FAC held at 10 kHz reads 4 % low
+    with 1 kHz outputs, 0.2 % with five outputs per hold).
 
     Parameters
     ----------
@@ -305,7 +309,7 @@ def simulate_sampled(scn: Scenario, controller: str = "proposed", *,
     >>> r = ppfctl.simulate("random", "passive", duration=0.1,
     ...                     overrides={"actuator.period": 1e-3})
     >>> r.completed, r.stats["samples"], float(r["u"].max())
-    (True, 100, 0.0)
+    (True, 101, 0.0)
     """
     _validate(controller, engine, method, rtol, atol, output_dt, h, h_max, max_steps)
     act = scn.actuator
