@@ -241,7 +241,7 @@ def timing_table(table: str, runs: RunCache, seed: int = 0) -> list[dict]:
             wall = r.metrics["wall_time_s"]
             span = max(r.t_end, 1e-12)
             nfev = r.stats.get("rhs_evaluations") or 0
-            cost[ctrl] = (wall / span, wall / nfev if nfev else math.nan)
+            cost[ctrl] = (wall / span, wall / nfev if nfev else math.nan, len(r.state_labels))
             rows.append({"speed_kmh": v, "controller": ctrl}
                         | compare(ref[ctrl][i], wall, why)
                         | {"simulated_s": r.t_end, "s_per_simulated_s": wall / span,
@@ -251,9 +251,10 @@ def timing_table(table: str, runs: RunCache, seed: int = 0) -> list[dict]:
         rows.append({"speed_kmh": v, "controller": "fac/proposed"}
                     | compare(paper_ratio, ratio,
                               "per simulated second; both loops are stiff and run with "
-                              "Radau, whose cost per evaluation grows with the state (32 "
-                              "FAC states, 7 proposed: the per-evaluation ratio); the "
-                              "control laws alone differ by about 4x (benchmarks/)")
+                              "Radau, whose cost per evaluation grows with the state "
+                              f"({cost['fac'][2]} FAC states, {cost['proposed'][2]} "
+                              "proposed: the per-evaluation ratio); the control laws "
+                              "alone differ by about 4x (benchmarks/)")
                     | {"per_evaluation_ratio": cost["fac"][1] / cost["proposed"][1]})
     return rows
 

@@ -408,7 +408,7 @@ def _run(scenario, controller, *, speed_kmh=None, duration=None, seed=None, x0=N
                                 atol=atol, output_dt=output_dt, h=h, h_max=h_max,
                                 max_steps=max_steps)
     if method == "auto":
-        # the PPF loops are stiff near their funnel walls; passive and FAC are not
+        # Radau for the stiff loops (_STIFF_CONTROLLERS), dopri5 for passive
         method = "radau" if controller in _STIFF_CONTROLLERS else "dopri5"
     slabels = state_labels(controller, scn)
     n_ctrl = len(slabels) - 6 - (1 if isinstance(scn.road, RandomRoad) else 0)
