@@ -110,7 +110,7 @@ OUTPUT_DT = 2e-5
 
 def _run_condition(spec: dict) -> dict:
     """One row: a run of `spec` (see :func:`degradation`) and its figures."""
-    r = simulate(spec["scenario"], spec["controller"], output_dt=OUTPUT_DT)
+    r = simulate(spec["scenario"], spec["controller"], output_dt=spec["output_dt"])
     fb = r.funnel_breach
     if r.completed:
         stop = ""
@@ -132,7 +132,8 @@ def _run_condition(spec: dict) -> dict:
 
 
 def degradation(duration: float = 50.0, speed_kmh: float = 100.0, seed: int = 0,
-                conditions: Sequence = CONDITIONS, workers: int | None = None,
+                conditions: Sequence = CONDITIONS, output_dt: float = OUTPUT_DT,
+                workers: int | None = None,
                 on_result: Callable[[dict], None] | None = None) -> list[dict]:
     """Run every design of :func:`systems` under every condition.
 
@@ -142,6 +143,9 @@ def degradation(duration: float = 50.0, speed_kmh: float = 100.0, seed: int = 0,
         The random road (default: Sec. 4.1's 50 s at 100 km/h, seed 0).
     conditions : sequence
         ``(label, overrides, mismatch)`` entries (default :data:`CONDITIONS`).
+    output_dt : float
+        Output step of every run [s] (default :data:`OUTPUT_DT`); an integer
+        fraction or multiple of every period in `conditions`.
     workers : int, optional
         Processes (:func:`ppfctl.sweep.run_batch`; default all cores).
     on_result : callable, optional
@@ -172,7 +176,8 @@ def degradation(duration: float = 50.0, speed_kmh: float = 100.0, seed: int = 0,
         for label, overrides, mismatch in conditions:
             over = dict(overrides) | (plant_mismatch(base, **mismatch) if mismatch else {})
             specs.append({"id": len(specs), "system": name, "controller": controller,
-                          "condition": label, "scenario": base.with_overrides(over)})
+                          "condition": label, "scenario": base.with_overrides(over),
+                          "output_dt": output_dt})
     rows = run_batch(specs, workers=workers, on_result=on_result, runner=_run_condition)
     return sorted(rows, key=lambda r: r["id"])
 
