@@ -19,11 +19,7 @@ VDV, which accumulates with time.
 # %%
 # Four runs
 # ---------
-import os
-import tempfile
-
 import matplotlib.pyplot as plt
-import matplotlib.image as mpimg
 
 import ppfctl
 from ppfctl import comfort, plotting
@@ -37,7 +33,7 @@ for name, r in runs.items():
     m = r.metrics
     print(f"{name:9s} t_end {r.t_end:5.2f} s  RMS {m['rms_acc']:.4f}  "
           f"a_w {m['rms_acc_wk']:.4f} m/s^2  VDV {m['vdv']:.4f} m/s^1.75  "
-          f"crest {comfort.crest_factor(r['zs_ddot'], r.time):.2f}  "
+          f"crest {comfort.crest_factor(r.outputs['zs_ddot'], r.time):.2f}  "
           f"-> {comfort.comfort_class(m['rms_acc_wk'])}")
     if not r.completed:
         print(f"{'':9s} {r.message}")
@@ -47,20 +43,14 @@ for name, r in runs.items():
 # ------------------------------------
 # The weighting keeps 4-8 Hz whole and halves the ~1.2 Hz body mode, so the
 # wheel-hop band (13 Hz) counts more in :math:`a_w` than in the plain RMS.
-out = tempfile.mkdtemp(prefix="ppfctl-comfort-")
+# The plotting functions draw into the axes they are given (``ax=``, as
+# python-control's), so the figures here are pyplot's and the gallery shows
+# them; called without ``ax`` they make a figure of their own, and with a
+# ``path`` they write it as PNG.
 labels = list(runs)
 results = list(runs.values())
-
-
-def show(path):
-    """Display a figure file written by :mod:`ppfctl.plotting`."""
-    fig, ax = plt.subplots(figsize=(9, 7))
-    ax.imshow(mpimg.imread(path))
-    ax.set_axis_off()
-
-
-show(plotting.plot_psd(results, labels, os.path.join(out, "psd.png"),
-                       title="random road, 100 km/h, seed 0"))
+fig, axes = plt.subplots(2, 1, figsize=(8, 7), sharex=True)
+plotting.plot_psd(results, labels, ax=axes, title="random road, 100 km/h, seed 0")
 
 # %%
 # Transmissibility
@@ -68,16 +58,20 @@ show(plotting.plot_psd(results, labels, os.path.join(out, "psd.png"),
 # H1 estimate of :math:`|Z_s/Z_r|` from the records; the dashed line is the
 # passive car linearised at rest. The proposed run's 4.6 s are a single Welch
 # segment, so its coherence is 1 by construction and tells nothing.
-show(plotting.plot_transmissibility(results, labels, os.path.join(out, "trans.png")))
+fig, axes = plt.subplots(2, 1, figsize=(8, 6), sharex=True,
+                         gridspec_kw={"height_ratios": (3, 1)})
+plotting.plot_transmissibility(results, labels, ax=axes)
 
 # %%
 # Bode plots of the linearised models
 # -----------------------------------
-show(plotting.plot_bode(os.path.join(out, "bode.png")))
+fig, axes = plt.subplots(2, 2, figsize=(11, 6), sharex=True)
+plotting.plot_bode(ax=axes)
 
 # %%
 # The weighting filter against ISO 2631-1 Table 3
 # -----------------------------------------------
-show(plotting.plot_weighting(os.path.join(out, "wk.png")))
-print("figures in", out)
+fig, axes = plt.subplots(2, 1, figsize=(8, 6), sharex=True,
+                         gridspec_kw={"height_ratios": (3, 1)})
+plotting.plot_weighting(ax=axes)
 plt.show()

@@ -39,18 +39,18 @@ print(breach)
 for name, r in runs.items():
     keep = r.time <= runs["proposed"].t_end
     print(f"{name:9s} RMS acc. over [0, {runs['proposed'].t_end:.2f}] s: "
-          f"{rms(r['zs_ddot'][keep], r.time[keep]):.4f} m/s²")
+          f"{rms(r.outputs['zs_ddot'][keep], r.time[keep]):.4f} m/s²")
 
 # %%
 # Plot
 # ----
 fig, axes = plt.subplots(4, 1, sharex=True, figsize=(7, 8))
 for name, r in runs.items():
-    axes[0].plot(r.time, r["zs_ddot"], lw=0.6, label=name)
-    axes[1].plot(r.time, r["u"], lw=0.6)
-    axes[2].plot(r.time, r["tyre_load_ratio"], lw=0.6)
+    axes[0].plot(r.time, r.outputs["zs_ddot"], lw=0.6, label=name)
+    axes[1].plot(r.time, r.outputs["u"], lw=0.6)
+    axes[2].plot(r.time, r.outputs["tyre_load_ratio"], lw=0.6)
 p = runs["proposed"]
-axes[3].plot(p.time, p["xi3"], color="C2", lw=0.8)
+axes[3].plot(p.time, p.outputs["xi3"], color="C2", lw=0.8)
 axes[3].axhline(1.0, ls=":", color="k")
 axes[3].axhline(-1.0, ls=":", color="k")
 for ax in axes:

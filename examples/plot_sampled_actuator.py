@@ -46,9 +46,9 @@ for label, r in runs.items():
 fig, axes = plt.subplots(2, 1, figsize=(7, 6))
 for label, r in runs.items():
     keep = r.time <= 0.03
-    axes[0].semilogy(r.time[keep] * 1e3, np.abs(r["u"][keep]) + 1e-3, lw=0.8, label=label)
+    axes[0].semilogy(r.time[keep] * 1e3, np.abs(r.outputs["u"][keep]) + 1e-3, lw=0.8, label=label)
     if r.completed:
-        axes[1].plot(r.time, r["zs_ddot"], lw=0.6, label=label)
+        axes[1].plot(r.time, r.outputs["zs_ddot"], lw=0.6, label=label)
 axes[0].set_xlabel("time [ms]")
 axes[0].set_ylabel("|force u| [N]")
 axes[0].legend(fontsize=8, ncol=2)
@@ -77,7 +77,7 @@ for label, r in lagged.items():
     print(f"{label:14s} RMS acc. {r.metrics['rms_acc']:.4f} m/s²  "
           f"max |u| {r.metrics['max_force']:.0f} N")
     keep = (r.time >= 0.4) & (r.time <= 0.6)
-    ax.plot(r.time[keep], r["u"][keep], lw=0.8, label=label)
+    ax.plot(r.time[keep], r.outputs["u"][keep], lw=0.8, label=label)
 ax.set_xlabel("time [s]")
 ax.set_ylabel("applied force [N]")
 ax.legend(fontsize=8, ncol=2)

@@ -26,15 +26,15 @@ print("proposed:", proposed.message, proposed.funnel_breach)
 # %%
 # Signals by name
 # ---------------
-# Any output or state of the closed loop: ``res["zs_ddot"]``,
-# ``res["tyre_load_ratio"]``, the controller's ``res["xi3"]``, ...
+# Any output or state of the closed loop: ``res.outputs["zs_ddot"]``,
+# ``res.outputs["tyre_load_ratio"]``, the controller's ``res.outputs["xi3"]``, ...
 print(proposed.output_labels)
 
 fig, axes = plt.subplots(3, 1, sharex=True, figsize=(7, 7))
 for res in (passive, proposed):
-    axes[0].plot(res.time, res["zs_ddot"], lw=0.7, label=res.controller)
-    axes[1].plot(res.time, res["tyre_load_ratio"], lw=0.7)
-axes[2].plot(proposed.time, proposed["xi3"], lw=0.7, color="C1")
+    axes[0].plot(res.time, res.outputs["zs_ddot"], lw=0.7, label=res.controller)
+    axes[1].plot(res.time, res.outputs["tyre_load_ratio"], lw=0.7)
+axes[2].plot(proposed.time, proposed.outputs["xi3"], lw=0.7, color="C1")
 axes[2].axhline(1.0, ls="--", color="k", lw=0.6)
 axes[2].axhline(-1.0, ls="--", color="k", lw=0.6)
 if proposed.funnel_breach:

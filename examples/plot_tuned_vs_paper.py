@@ -59,9 +59,9 @@ for name, r in runs.items():
 # 14 Hz wheel-hop mode.
 fig, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
 for name, r in runs.items():
-    axes[0].plot(r.time, r["zs_ddot"], lw=0.7, label=name)
-    axes[1].plot(r.time, r["tyre_load_ratio"], lw=0.7, label=name)
-    axes[2].plot(r.time, r["u"], lw=0.7, label=name)
+    axes[0].plot(r.time, r.outputs["zs_ddot"], lw=0.7, label=name)
+    axes[1].plot(r.time, r.outputs["tyre_load_ratio"], lw=0.7, label=name)
+    axes[2].plot(r.time, r.outputs["u"], lw=0.7, label=name)
 axes[0].set_ylabel("sprung acc. [m/s$^2$]")
 axes[1].set_ylabel("tyre-load ratio")
 axes[1].axhline(0.95, color="k", ls="--", lw=0.8)

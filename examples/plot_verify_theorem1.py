@@ -62,6 +62,6 @@ fig.tight_layout()
 # The ``u_dominates`` condition (:math:`|u| > |u_1 + u_2|`, used by the proof
 # of eq. 28) fails only at t = 0, where both sides are zero; it compares a
 # force [N] with a velocity [m/s] (see claim ``eq28`` on the errata page).
-gap = np.abs(run["u"]) - np.abs(run["u1"] + run["u2"])
+gap = np.abs(run.outputs["u"]) - np.abs(run.outputs["u1"] + run.outputs["u2"])
 print(f"|u| > |u1 + u2| holds {100 * np.mean(gap > 0):.1f} % of the time")
 plt.show()

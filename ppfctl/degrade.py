@@ -18,7 +18,7 @@ from typing import Any, Callable, Mapping, Sequence
 
 from . import params as _params
 from .params import Scenario, paper_scenario, plant_mismatch
-from .plotting import _save, plt
+from .plotting import _figure, _finish
 from .simulate import simulate
 from .sweep import run_batch
 
@@ -212,12 +212,27 @@ def format_degradation(rows: Sequence[dict]) -> str:
     return "\n".join(out)
 
 
-def plot_degradation(rows: Sequence[dict], path: str | os.PathLike) -> str:
+def plot_degradation(rows: Sequence[dict], path: str | os.PathLike | None = None, *,
+                     ax=None):
     """Figure of the zero-order-hold rows: metrics against the sampling rate.
 
     The continuous controller is drawn right of the fastest rate; a filled
     marker is a run that completed, an open one a run that stopped (its RMS is
     over the simulated span).
+
+    Parameters
+    ----------
+    rows : sequence of dict
+        :func:`degradation`'s rows.
+    path : path-like, optional
+        PNG file to write.
+    ax : array of three matplotlib Axes, optional
+        RMS, stopping-time and tyre-load panels; default a new figure.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure drawn into (see :mod:`ppfctl.plotting`).
     """
     rates = {f"ZOH {hz / 1000:g} kHz" if hz >= 1000 else f"ZOH {hz} Hz": hz
              for hz in RATES_HZ}
@@ -226,7 +241,8 @@ def plot_degradation(rows: Sequence[dict], path: str | os.PathLike) -> str:
     panels = (("rms_acc", "RMS sprung acc. [m/s$^2$]", True),
               ("t_stop", "run ends at [s]", True),
               ("max_tyre_load_ratio", "max. tyre-load ratio", True))
-    fig, axes = plt.subplots(1, 3, figsize=(12, 3.8))
+    fig, axes = _figure(ax, (1, 3), (12, 3.8))
+    axes = axes[0]
     for i, name in enumerate(dict.fromkeys(r["system"] for r in rows)):
         pts = sorted((rates[r["condition"]], r) for r in rows
                      if r["system"] == name and r["condition"] in rates)
@@ -254,4 +270,5 @@ def plot_degradation(rows: Sequence[dict], path: str | os.PathLike) -> str:
     axes[1].axhline(max(r["t_stop"] for r in rows), color="grey", lw=0.8, ls=":")
     axes[2].axhline(1.0, color="grey", lw=0.8, ls=":")
     axes[0].legend(fontsize=8)
-    return _save(fig, path, "Random road: zero-order hold (open markers: the run stopped)")
+    return _finish(fig, ax, path,
+                   "Random road: zero-order hold (open markers: the run stopped)")

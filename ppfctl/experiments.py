@@ -475,7 +475,7 @@ def tracking_limit(result: SimulationResult) -> float:
 
     p = pack_reference(loop_params(result.controller, result.scenario))
     acc = np.array([-sum(reference_forces(a, b, p)[:2]) / p[R_M]
-                    for a, b in zip(result["y1"], result["y2"])])
+                    for a, b in zip(result.outputs["y1"], result.outputs["y2"])])
     return rms(acc, result.time)
 
 

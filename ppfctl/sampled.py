@@ -57,7 +57,8 @@ from .controllers import (H_F0, H_T0, H_U, fac_law, fac_nstates, fac_update_into
 from .params import ActuatorParams, RandomRoad, Scenario
 from .plant import PLANT_STATES
 from .reference import REFERENCE_STATES
-from .simulate import _DENSE, SimulationResult, _grid, _packed, _stop_report, _validate
+from .simulate import (_DENSE, _SCIPY_METHOD, SimulationResult, _grid, _packed, _stop_report,
+                       _validate)
 
 __all__ = ["sample_instants", "held_loop", "simulate_sampled"]
 
@@ -201,7 +202,7 @@ def _default_stepper(scn, params, method, rtol, atol, h, h_max, max_steps,
     return t_out, step
 
 
-def _control_stepper(scn, rtol, atol, h_max, output_dt, ts):
+def _control_stepper(scn, method, rtol, atol, h_max, output_dt, ts):
     """Interval integrator of python-control (see :func:`_default_stepper`)."""
     sys = held_loop(scn)
     T_end = scn.duration
@@ -227,7 +228,7 @@ def _control_stepper(scn, rtol, atol, h_max, output_dt, ts):
         tt = np.concatenate(([t0] * first, to, [t1] * last))
         tt[0], tt[-1] = t0, t1
         resp = control.input_output_response(
-            sys, tt, 0.0, X, params=unpack_held(pc), solve_ivp_method="RK45",
+            sys, tt, 0.0, X, params=unpack_held(pc), solve_ivp_method=_SCIPY_METHOD[method],
             solve_ivp_kwargs=kw, return_x=True)
         keep = slice(first, tt.size - last)
         Y = np.atleast_2d(resp.outputs)
@@ -308,7 +309,7 @@ def simulate_sampled(scn: Scenario, controller: str = "proposed", *,
     >>> import ppfctl
     >>> r = ppfctl.simulate("random", "passive", duration=0.1,
     ...                     overrides={"actuator.period": 1e-3})
-    >>> r.completed, r.stats["samples"], float(r["u"].max())
+    >>> r.completed, r.stats["samples"], float(r.outputs["u"].max())
     (True, 101, 0.0)
     """
     _validate(controller, engine, method, rtol, atol, output_dt, h, h_max, max_steps)
@@ -319,8 +320,7 @@ def simulate_sampled(scn: Scenario, controller: str = "proposed", *,
     params = loop_params(controller, scn)
     kinds_c, _, _, pc, _, _ = _packed(controller, scn, params)
     if engine == "control":
-        t_out, step = _control_stepper(scn, rtol, atol, h_max, output_dt, ts)
-        method = "RK45"
+        t_out, step = _control_stepper(scn, method, rtol, atol, h_max, output_dt, ts)
     else:
         t_out, step = _default_stepper(scn, params, method, rtol, atol, h,
                                        h_max, max_steps, output_dt, ts)

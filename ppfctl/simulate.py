@@ -36,13 +36,19 @@ __all__ = ["SimulationResult", "simulate", "simulate_summary", "ENGINES", "resol
 
 ENGINES = ("default", "control")
 _METHODS = ("auto",) + tuple(_ig.METHODS)
+#: SciPy's ``solve_ivp`` method behind each method ``engine="control"`` offers:
+#: both are the same Runge-Kutta pairs (Radau IIA order 5, Dormand-Prince 5(4)).
+_SCIPY_METHOD = {"radau": "Radau", "dopri5": "RK45"}
 
 
 class SimulationResult(control.TimeResponseData):
     """Time response of one closed-loop run, with its metrics and status.
 
     A :class:`control.TimeResponseData` (``time``, ``outputs``, ``states``,
-    ``output_labels``, ``state_labels``, ``success``, ``message``) with:
+    ``output_labels``, ``state_labels``, ``success``, ``message``), indexed
+    as python-control's: a signal by name through the named arrays,
+    ``r.outputs["zs_ddot"]``, ``r.states["zr"]``; ``t, y, x = r`` and
+    ``r[0]``, ``r[1]``, ``r[2]`` as in python-control. In addition:
 
     Attributes
     ----------
@@ -61,16 +67,20 @@ class SimulationResult(control.TimeResponseData):
         Largest :math:`|\\xi_i|/\\delta_i` over the run (1 is the funnel wall).
     scenario : Scenario
         What was simulated.
-    controller, engine, method : str
+    controller, engine : str
         How.
+    method : {"radau", "ros23", "dopri5", "rk4", "euler"}
+        The integrator, in :func:`simulate`'s vocabulary for both engines
+        (``"auto"`` resolved).
     stats : dict
-        Accepted/rejected steps and right-hand-side evaluations.
+        Accepted/rejected steps and right-hand-side evaluations (the control
+        engine: SciPy's method name, ``"solve_ivp_method"``).
 
     Examples
     --------
     >>> import ppfctl
     >>> r = ppfctl.simulate("random", "passive", duration=1.0)
-    >>> r.completed, r["zs_ddot"].shape
+    >>> r.completed, r.outputs["zs_ddot"].shape
     (True, (1001,))
     """
 
@@ -93,14 +103,6 @@ class SimulationResult(control.TimeResponseData):
         self.worst_funnel_ratio = float(worst_funnel_ratio)
         self.stats = stats
         self.metrics = _metrics(self.time, self.outputs, self.output_labels, wall_time_s)
-
-    def __getitem__(self, label: str) -> np.ndarray:
-        """A signal by name: an output (``"zs_ddot"``) or a state (``"zr"``)."""
-        if label in self.output_labels:
-            return self.outputs[self.output_labels.index(label)]
-        if label in self.state_labels:
-            return self.states[self.state_labels.index(label)]
-        raise KeyError(f"no signal {label!r}; outputs: {', '.join(self.output_labels)}")
 
     @property
     def t_end(self) -> float:
@@ -254,6 +256,10 @@ def _validate(controller, engine, method, rtol, atol, output_dt, h, h_max, max_s
     for name, v in (("h", h), ("h_max", h_max)):
         if v is not None and not (math.isfinite(v) and v > 0):
             raise ValueError(f"{name} = {v!r} is invalid: must be a finite number > 0")
+    if engine == "control" and method not in ("auto",) + tuple(_SCIPY_METHOD):
+        raise ValueError(f"method = {method!r} is invalid for engine = 'control': must be "
+                         "one of 'auto', " + ", ".join(repr(m) for m in _SCIPY_METHOD)
+                         + " (SciPy's solve_ivp has no counterpart of the others)")
     if method in ("rk4", "euler") and h is None:
         raise ValueError(f"h = None is invalid for method = {method!r}: a fixed-step "
                          "method needs a step size")
@@ -313,8 +319,10 @@ def simulate(scenario: Scenario | str = "random", controller: str = "proposed", 
     method : {"auto", "radau", "ros23", "dopri5", "rk4", "euler"}
         Integrator of the default engine; ``"auto"`` is ``"radau"`` (Radau IIA,
         order 5, for stiff problems) for the proposed, FAC and FAC-with-PPF
-        loops and ``"dopri5"`` for the passive loop. The control engine uses
-        SciPy's ``"Radau"`` and ``"RK45"`` for the same loops.
+        loops and ``"dopri5"`` for the passive loop. The control engine takes
+        ``"auto"``, ``"radau"`` or ``"dopri5"`` and integrates with SciPy's
+        counterparts, ``"Radau"`` and ``"RK45"`` (``stats["solve_ivp_method"]``);
+        ``result.method`` names the method in this vocabulary for both engines.
     rtol, atol : float
         Tolerances (both engines).
     output_dt : float
@@ -417,8 +425,8 @@ def _run(scenario, controller, *, speed_kmh=None, duration=None, seed=None, x0=N
                   + ((0.0,) if isinstance(scn.road, RandomRoad) else ()))
     labels = output_labels(controller, scn)
     if engine == "control":
-        return _simulate_control(scn, controller, X0, labels, slabels, rtol, atol,
-                                 output_dt, h_max)
+        return _simulate_control(scn, controller, X0, labels, slabels, method, rtol,
+                                 atol, output_dt, h_max)
     params = loop_params(controller, scn)
     t_out, stops, seg = _grid(scn, output_dt, method in _DENSE, params)
     kinds, pp, pr, pc, pw, pd = _packed(controller, scn, params)
@@ -447,8 +455,8 @@ def _run(scenario, controller, *, speed_kmh=None, duration=None, seed=None, x0=N
                 wall_time_s=wall, stats=stats)
 
 
-def _simulate_control(scn, controller, X0, labels, slabels, rtol, atol, output_dt,
-                      h_max):
+def _simulate_control(scn, controller, X0, labels, slabels, method, rtol, atol,
+                      output_dt, h_max):
     """python-control's path: ``input_output_response`` on the interconnect.
 
     A breach is located by a terminal ``solve_ivp`` event on the unclipped
@@ -480,7 +488,7 @@ def _simulate_control(scn, controller, X0, labels, slabels, rtol, atol, output_d
         wall.terminal = True
         wall.direction = -1
         kw["events"] = [wall]
-    ivp = "Radau" if controller in _STIFF_CONTROLLERS else "RK45"
+    ivp = _SCIPY_METHOD[method]
     t0 = time.perf_counter()
     with np.errstate(invalid="ignore", divide="ignore"):
         try:
@@ -530,6 +538,7 @@ def _simulate_control(scn, controller, X0, labels, slabels, rtol, atol, output_d
         message = f"integration failed at t = {tt[max(k_end - 1, 0)]:.6g} s: {message}"
     return dict(time_=tt[:k_end], outputs=Y[:, :k_end], states=XS[:, :k_end],
                 output_labels=labels, state_labels=slabels, scenario=scn,
-                controller=controller, engine="control", method=ivp, completed=completed,
+                controller=controller, engine="control", method=method, completed=completed,
                 message=message, funnel_breach=breach, clipped=False,
-                worst_funnel_ratio=worst, wall_time_s=wall, stats={"rhs_evaluations": None})
+                worst_funnel_ratio=worst, wall_time_s=wall,
+                stats={"rhs_evaluations": None, "solve_ivp_method": ivp})

@@ -198,17 +198,17 @@ def verify(result, stability: bool = True) -> VerificationReport:
             eps = np.abs(result[f"eps{i}"])
             c.detail += f"; max |eps{i}| = {float(np.max(eps)) if eps.size else math.nan:.4g}"
             conds.append(c)
-        gap = np.abs(result["u"]) - np.abs(result["u1"] + result["u2"])
+        gap = np.abs(result.outputs["u"]) - np.abs(result.outputs["u1"] + result.outputs["u2"])
         c = _worst(gap, t, 0.0, "u_dominates", "|u| - |u1 + u2|", larger_is_worse=False)
         frac = float(np.mean(gap > 0)) if gap.size else math.nan
         c.detail += f"; holds {100 * frac:.1f} % of the time (mixes N with m/s: see eq28)"
         conds.append(c)
-    conds.append(_worst(np.abs(result["tyre_load_ratio"]), t, 1.0, "tyre_load",
+    conds.append(_worst(np.abs(result.outputs["tyre_load_ratio"]), t, 1.0, "tyre_load",
                         "|F_t + F_b| / ((m_s + m_u) g), eq. (4)"))
-    conds.append(_worst(np.abs(result["z1"]), t, scn.plant.z_max, "deflection",
+    conds.append(_worst(np.abs(result.outputs["z1"]), t, scn.plant.z_max, "deflection",
                         "|z_s - z_u| [m], eq. (5)"))
     delta = lemma1_bound(scn.reference)["delta"]
-    conds.append(_worst(np.abs(result["zu_ddot"]), t, delta, "lemma1",
+    conds.append(_worst(np.abs(result.outputs["zu_ddot"]), t, delta, "lemma1",
                         "|zu_ddot| [m/s^2] against Lemma 1's delta"))
     fb = result.funnel_breach
     conds.append(Condition("completed", bool(result.completed),

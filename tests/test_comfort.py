@@ -5,6 +5,7 @@ import math
 
 import numpy as np
 import pytest
+from matplotlib.figure import Figure
 from scipy import signal
 
 import ppfctl
@@ -302,9 +303,9 @@ def test_metric_names_keep_order():
 
 def test_run_metrics_in_result_and_summary(passive30):
     r = passive30
-    assert r.metrics["rms_acc_wk"] == pytest.approx(weighted_rms(r["zs_ddot"], r.time),
+    assert r.metrics["rms_acc_wk"] == pytest.approx(weighted_rms(r.outputs["zs_ddot"], r.time),
                                                     rel=1e-12)
-    assert r.metrics["vdv"] == pytest.approx(vdv(r["zs_ddot"], r.time), rel=1e-12)
+    assert r.metrics["vdv"] == pytest.approx(vdv(r.outputs["zs_ddot"], r.time), rel=1e-12)
     # Wk halves the 1-2 Hz body band: a_w is below the plain RMS here
     assert 0.5 * r.metrics["rms_acc"] < r.metrics["rms_acc_wk"] < r.metrics["rms_acc"]
     s = r.summary()
@@ -317,7 +318,7 @@ def test_run_metrics_short_last_interval():
     r = ppfctl.simulate("random", "passive", duration=1.0005)
     t = r.time
     assert t[-1] - t[-2] == pytest.approx(5e-4)
-    assert r.metrics["rms_acc_wk"] == pytest.approx(weighted_rms(r["zs_ddot"][:-1], t[:-1]),
+    assert r.metrics["rms_acc_wk"] == pytest.approx(weighted_rms(r.outputs["zs_ddot"][:-1], t[:-1]),
                                                     rel=1e-12)
     m = run_metrics(t[:1], *(np.zeros(1),) * 4)
     assert m["rms_acc_wk"] is None and m["vdv"] is None
@@ -352,7 +353,8 @@ def test_comfort_figures(tmp_path, passive30):
         ("wk", lambda p: plotting.plot_weighting(p, fs=500.0)),
     ]:
         path = tmp_path / f"{name}.png"
-        assert write(path) == str(path)
+        fig = write(path)
+        assert isinstance(fig, Figure) and fig.axes
         assert path.stat().st_size > 10_000
     assert plotting._label(short, "x").startswith("x (xi")   # names the breach
 

@@ -67,8 +67,8 @@ def test_road_state_is_exact():
     solution of the linear filter of eq. (56)."""
     r = ppfctl.simulate("random", "passive", duration=3.0, rtol=1e-9, atol=1e-12)
     exact = road_profile(r.scenario.road, r.time, r.scenario.duration)
-    np.testing.assert_allclose(r["zr"], exact[0], rtol=0, atol=1e-10)
-    np.testing.assert_allclose(r["zr_dot"], exact[1], rtol=0, atol=1e-8)
+    np.testing.assert_allclose(r.outputs["zr"], exact[0], rtol=0, atol=1e-10)
+    np.testing.assert_allclose(r.outputs["zr_dot"], exact[1], rtol=0, atol=1e-8)
 
 
 @pytest.mark.parametrize("method, h", [("rk4", 1e-4), ("ros23", None), ("radau", None)])
@@ -100,7 +100,7 @@ def test_breach_clip_continues_and_flags():
     assert r.funnel_breach["signal"] == "xi3"
     assert r.t_end > stop.t_end
     assert np.all(np.isfinite(r.outputs))
-    xi3 = r["xi3"]
+    xi3 = r.outputs["xi3"]
     assert np.all(np.abs(xi3) < 1.0)
 
 
@@ -202,14 +202,14 @@ def test_engines_agree_with_the_road_driving_the_reference(road, controller):
     m = min(a.time.size, b.time.size)
     assert m > 10
     for label in ("y1", "y2", "u", "zs_ddot"):
-        scale = np.max(np.abs(b[label][:m])) + 1e-12
-        np.testing.assert_allclose(a[label][:m], b[label][:m], rtol=0, atol=2e-3 * scale,
+        scale = np.max(np.abs(b.outputs[label][:m])) + 1e-12
+        np.testing.assert_allclose(a.outputs[label][:m], b.outputs[label][:m], rtol=0, atol=2e-3 * scale,
                                    err_msg=label)
     # the road, not the unsprung mass, drives the reference
     c = ppfctl.simulate(road, controller, duration=0.3, overrides=ov.copy() | {
         "reference.base": "unsprung"})
     m = min(a.time.size, c.time.size)
-    assert np.max(np.abs(a["y2"][:m] - c["y2"][:m])) > 1e-3 * np.max(np.abs(c["y2"][:m]))
+    assert np.max(np.abs(a.outputs["y2"][:m] - c.outputs["y2"][:m])) > 1e-3 * np.max(np.abs(c.outputs["y2"][:m]))
 
 
 def test_road_driven_reference_rejects_a_file_road():
@@ -217,3 +217,35 @@ def test_road_driven_reference_rejects_a_file_road():
     scn = _file_scenario()
     with pytest.raises(ValueError, match="reference.base"):
         dataclasses.replace(scn, reference=dataclasses.replace(scn.reference, base="road"))
+
+
+# --------------------------------------------------------------------------
+# The result follows python-control's TimeResponseData
+# --------------------------------------------------------------------------
+@pytest.mark.parametrize("controller, method", [("passive", "dopri5"), ("proposed", "radau")])
+def test_method_has_one_vocabulary_for_both_engines(controller, method):
+    kw = dict(duration=0.05, output_dt=1e-3)
+    a = ppfctl.simulate("random", controller, **kw)
+    b = ppfctl.simulate("random", controller, engine="control", **kw)
+    assert a.method == b.method == method
+    assert b.stats["solve_ivp_method"] == {"dopri5": "RK45", "radau": "Radau"}[method]
+
+
+def test_control_engine_rejects_a_method_solve_ivp_lacks():
+    with pytest.raises(ValueError, match=r"method = 'ros23' is invalid for engine = "
+                                         r"'control': must be one of 'auto', 'radau', 'dopri5'"):
+        ppfctl.simulate("random", "passive", duration=0.01, engine="control", method="ros23")
+
+
+def test_result_indexes_as_time_response_data():
+    r = ppfctl.simulate("random", "passive", duration=0.1)
+    t, y, x = r
+    assert t is r.time and r[0] is r.time
+    np.testing.assert_array_equal(y, r.outputs)
+    np.testing.assert_array_equal(x, r.states)
+    # a signal by name goes through python-control's NamedSignal
+    k = r.output_labels.index("zs_ddot")
+    np.testing.assert_array_equal(r.outputs["zs_ddot"], r.outputs[k])
+    np.testing.assert_array_equal(r.states["zr"], r.states[r.state_labels.index("zr")])
+    with pytest.raises(IndexError):
+        r["zs_ddot"]

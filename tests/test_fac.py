@@ -128,4 +128,4 @@ def test_fac_ppf_block_and_breach():
     r = ppfctl.simulate("random", "fac-ppf", duration=0.5, overrides=low_gains)
     assert not r.completed and r.funnel_breach["signal"] == "xi1"
     assert np.all(np.isfinite(r.outputs))
-    assert np.max(np.abs(r["xi1"])) < 1.0
+    assert np.max(np.abs(r.outputs["xi1"])) < 1.0

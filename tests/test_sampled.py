@@ -49,8 +49,8 @@ def test_defaults_leave_results_unchanged(scenario, controller, monkeypatch):
     r = ppfctl.simulate(scenario, controller, duration=duration, method=method)
     assert r.scenario.actuator == ActuatorParams()
     assert r.metrics["rms_acc"] == pytest.approx(rms, rel=1e-12)
-    assert r["zs_ddot"].sum() == pytest.approx(acc_sum, rel=1e-12)
-    assert r["u"].sum() == pytest.approx(u_sum, rel=1e-12, abs=1e-12)
+    assert r.outputs["zs_ddot"].sum() == pytest.approx(acc_sum, rel=1e-12)
+    assert r.outputs["u"].sum() == pytest.approx(u_sum, rel=1e-12, abs=1e-12)
 
 
 @pytest.mark.parametrize("controller, extra", [("passive", {}), ("fac", SOFT_FAC),
@@ -88,7 +88,7 @@ def test_fac_weights_are_discrete_states():
     r = _sampled("fac", 0.02, period=2e-3, extra=SOFT_FAC)
     ts = sample_instants(r.scenario.actuator, 0.02, 1e-3)
     hold = np.searchsorted(ts, r.time, side="right")  # the hold each output is in
-    changed = np.diff(r["w12"]) != 0
+    changed = np.diff(r.states["w12"]) != 0
     assert changed.sum() >= 8  # (at rest the first sample does not adapt)
     assert np.all(np.diff(hold)[changed] > 0)  # a change only across an update
 
@@ -117,19 +117,19 @@ def test_lag_is_continuous_and_converges_to_no_lag():
         np.testing.assert_allclose(fast.states[k], none.states[k], rtol=0,
                                    atol=1e-6 * scale, err_msg=label)
     # (updates at 0.25 ms + k T: every output is T/4 or more past one)
-    np.testing.assert_allclose(fast["u"], none["u"], rtol=0,
-                               atol=1e-5 * np.max(np.abs(none["u"])))
+    np.testing.assert_allclose(fast.outputs["u"], none.outputs["u"], rtol=0,
+                               atol=1e-5 * np.max(np.abs(none.outputs["u"])))
     # a 10 Hz lag: each hold's outputs at T/4 and 3T/4 past its update give
     # its command u_k; the exact response then ends the hold where the next
     # one starts: F is continuous through the updates
     r = math.exp(-2 * math.pi * 10.0 * 0.25e-3)
-    F = slow["u"]
+    F = slow.outputs["u"]
     fa, fb = F[1:-1:2], F[2::2]
     u = (fb - r * r * fa) / (1 - r * r)
     end = u + (fb - u) * r
     start = u + (fa - u) / r
     np.testing.assert_allclose(end[:-1], start[1:], rtol=0, atol=1e-9 * np.max(np.abs(F)))
-    assert np.max(np.abs(np.diff(F))) < np.max(np.abs(np.diff(none["u"])))
+    assert np.max(np.abs(np.diff(F))) < np.max(np.abs(np.diff(none.outputs["u"])))
     assert F[0] == 0.0  # the actuator starts at rest
 
 
@@ -143,13 +143,13 @@ def test_saturation_is_respected_exactly(controller, extra, actuator):
     u_max = 20.0 if extra else 100.0
     r = _sampled(controller, 0.3, extra=extra | {"controller.u_max": u_max}, **actuator)
     assert r.time.size > 10
-    assert np.max(np.abs(r["u"])) <= u_max
-    assert np.max(np.abs(r["u"])) > 0.9 * u_max
+    assert np.max(np.abs(r.outputs["u"])) <= u_max
+    assert np.max(np.abs(r.outputs["u"])) > 0.9 * u_max
 
 
 def test_continuous_fac_saturates_too():
     r = ppfctl.simulate("random", "fac", duration=0.2, overrides={"controller.u_max": 50.0})
-    assert np.max(np.abs(r["u"])) == pytest.approx(50.0, rel=0, abs=0)
+    assert np.max(np.abs(r.outputs["u"])) == pytest.approx(50.0, rel=0, abs=0)
 
 
 def test_noise_is_seeded_and_taken_at_the_samples():
@@ -159,10 +159,10 @@ def test_noise_is_seeded_and_taken_at_the_samples():
     c = _sampled("fac", 0.2, noise_seed=4, **kw)
     clean = _sampled("fac", 0.2, period=1e-3, extra=SOFT_FAC)
     np.testing.assert_array_equal(a.outputs, b.outputs)
-    assert not np.allclose(a["u"], c["u"])
-    assert not np.allclose(a["u"], clean["u"])
+    assert not np.allclose(a.outputs["u"], c.outputs["u"])
+    assert not np.allclose(a.outputs["u"], clean.outputs["u"])
     # the FAC's e1 = measured z1 - y1 at the samples (outputs every sample)
-    n = a["e1"] - (a["z1"] - a["y1"])
+    n = a.outputs["e1"] - (a.outputs["z1"] - a.outputs["y1"])
     assert np.std(n) == pytest.approx(math.hypot(NOISE[0], NOISE[2]), rel=0.15)
     # a longer run extends the sequence: the same samples (the last output
     # of the shorter run is the left limit at its horizon, where it takes no sample)
@@ -298,7 +298,8 @@ def test_degradation_rows_and_cli(tmp_path, capsys):
     text = format_degradation(rows)
     assert text.count("| continuous (ideal) |") == len(systems())
     assert main(["degrade", "--workers", "0"]) == 2
-    assert plot_degradation(rows, tmp_path / "again.png").endswith("again.png")
+    assert len(plot_degradation(rows, tmp_path / "again.png").axes) == 3
+    assert (tmp_path / "again.png").stat().st_size > 10_000
 
 
 def test_outputs_out_of_phase_with_the_updates_give_an_unbiased_rms():
