@@ -49,7 +49,7 @@ for i, (ax, ppf) in enumerate(zip(axes, run.scenario.controller.ppfs()), start=1
     f = PrescribedPerformance(ppf)
     lo, hi = f.bounds(run.time)
     ax.fill_between(run.time, lo, hi, color="C0", alpha=0.15, label="funnel $-\\rho_L, \\rho_U$")
-    ax.plot(run.time, run[f"e{i}"], color="C0", lw=0.8, label=f"$e_{i}$")
+    ax.plot(run.time, run.outputs[f"e{i}"], color="C0", lw=0.8, label=f"$e_{i}$")
     ax.set_ylabel(f"$e_{i}$")
     worst = report.condition(f"funnel{i}")
     ax.set_title(f"funnel {i}: worst |xi|/delta = {worst.worst:.3f} at t = {worst.time:.2f} s",

@@ -529,7 +529,7 @@ def transmissibility(data: Any, *, input_label: str = "zr", output_label: str = 
                              "or (x, y, t)")
         x, y, t = data
     else:
-        x, y, t = data[input_label], data[output_label], data.time
+        x, y, t = data.outputs[input_label], data.outputs[output_label], data.time
     x, t, step = _samples(x, t, input_label)
     y, _, _ = _samples(y, t, output_label)
     kw = _welch_kw(x.size, step, segment_s)

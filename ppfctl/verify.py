@@ -192,10 +192,10 @@ def verify(result, stability: bool = True) -> VerificationReport:
     if result.controller == "proposed":
         report.initial_conditions = initial_conditions(scn)
         for i, f in enumerate(scn.controller.ppfs(), start=1):
-            xi = result[f"xi{i}"]
+            xi = result.outputs[f"xi{i}"]
             ratio = np.where(xi >= 0, xi / f.delta_U, -xi / f.delta_L)
             c = _worst(ratio, t, 1.0, f"funnel{i}", f"|xi{i}| / delta")
-            eps = np.abs(result[f"eps{i}"])
+            eps = np.abs(result.outputs[f"eps{i}"])
             c.detail += f"; max |eps{i}| = {float(np.max(eps)) if eps.size else math.nan:.4g}"
             conds.append(c)
         gap = np.abs(result.outputs["u"]) - np.abs(result.outputs["u1"] + result.outputs["u2"])
