@@ -1,4 +1,4 @@
-"""How the paper's controllers degrade when realised digitally (issue 6.2).
+"""How the paper's controllers degrade when realised digitally.
 
 :func:`degradation` runs the random-road case of Sec. 4.1 (100 km/h, 50 s,
 seed 0) for the proposed controller with the paper's parameter set, the tuned

@@ -135,7 +135,7 @@ def _reason(controller: str, r: SimulationResult) -> str:
     if not r.completed:
         return _breach_reason(r) + " (§ Readings)"
     if controller in ("fac", "fac-ppf"):
-        return ("ref. [31]'s FLS and gains are unspecified (NOTES 9): a standard FLS "
+        return ("ref. [31]'s FLS and gains are unspecified (docs/readings.md, reading 11): a standard FLS "
                 "with the best gains of a grid tracks the reference almost perfectly "
                 "(§ FAC: tracking limit)")
     return "the printed controller completes but differs: see § Readings"
@@ -403,7 +403,7 @@ def _format_gain_sweep(rows: list[dict]) -> str:
 #: The grid from which :class:`~ppfctl.params.FACParams`' defaults were chosen.
 FAC_GRID = {"fac.lambda1": (0.3, 1.0, 3.0), "fac.lambda2": (100.0, 1000.0, 3000.0, 1e4),
             "fac.gamma": (1e2, 1e3, 1e4), "fac.fls_inputs": ("tracking", "suspension")}
-#: Ride-safety margins a tuned candidate must keep (issue 6's margins).
+#: Ride-safety margins a tuned candidate must keep (stated with the grid on the reproducibility page, § FAC).
 FAC_LIMITS = {"max_tyre_load_ratio": 0.95, "max_deflection": 0.08}
 _FAC_TUNE = {"speed_kmh": 100.0, "seed": 1, "duration": 20.0}
 
@@ -721,7 +721,7 @@ def conclusion(results: Mapping[str, Any]) -> list[str]:
                               else "completes."))
     if t3 or rd:
         out.append("Unexplained: the published Proposed and FAC columns; no reading of the "
-                   "grid gives them (see NOTES 6-7 and the errata).")
+                   "grid gives them (see docs/readings.md and docs/errata.md).")
     return out
 
 

@@ -24,8 +24,9 @@ Methods
 ``"dopri5"``
     Dormand-Prince 5(4) (``ode45``) with step-size control: for non-stiff loops.
 ``"rk4"``, ``"euler"``
-    Fixed steps of size ``h``, as a Simulink user would run them (issue 4's
-    study of numerical artefacts).
+    Fixed steps of size ``h``, as a Simulink user would run them (the
+    numerical artefacts they produce are in the readings grid of
+    :doc:`/readings`).
 """
 from __future__ import annotations
 

@@ -4,10 +4,10 @@ Every number of Sec. 4 of Hu et al. lives here, in one place, with the reading
 of the paper that the evidence supports (see the docs' errata page):
 
 * :class:`SuspensionParams` -- Table 1 in the corrected row-pair reading
-  (NOTES 1); :meth:`SuspensionParams.printed_table1` gives the literal, unstable
+  (:doc:`reading 1 </readings>`); :meth:`SuspensionParams.printed_table1` gives the literal, unstable
   table.
 * :class:`BioinspiredParams` -- Table 2, with :math:`\\theta_2` derived from
-  :math:`L_1\\sin\\theta_1 = L_2\\sin\\theta_2` (NOTES 4).
+  :math:`L_1\\sin\\theta_1 = L_2\\sin\\theta_2` (:doc:`reading 4 </readings>`).
 * :class:`PPF` and :class:`ControllerParams` -- eq. (13)-(18), Remark 1.
 * :class:`RandomRoad`, :class:`BumpRoad`, :class:`SineRoad`, :class:`FileRoad`
   and :class:`Disturbance` -- eq. (56), (58), Sec. 4.3, Table 5.
@@ -41,7 +41,7 @@ __all__ = [
     "load_params",
 ]
 
-#: One km/h in m/s (eq. 56 uses V in m/s, NOTES 2).
+#: One km/h in m/s (eq. 56 uses V in m/s, :doc:`reading 2 </readings>`).
 KMH = 1.0 / 3.6
 
 
@@ -82,7 +82,7 @@ def _choice(owner: str, obj: Any, name: str, options: tuple[str, ...]) -> None:
 # --------------------------------------------------------------------------
 @dataclass(frozen=True)
 class SuspensionParams:
-    """Quarter-car parameters, Table 1 in the row-pair reading (NOTES 1).
+    """Quarter-car parameters, Table 1 in the row-pair reading (:doc:`reading 1 </readings>`).
 
     Parameters
     ----------
@@ -167,7 +167,7 @@ class BioinspiredParams:
         Air damping [N s/m] and rotational friction coefficient.
     n_x : float
         Number of joints (not given by the paper; 3 is the natural reading of
-        Fig. 3, NOTES 4). It only scales the friction term.
+        Fig. 3, :doc:`reading 5 </readings>`). It only scales the friction term.
     base : {"unsprung", "road"}
         What drives the reference, :math:`\\ddot z_u` (eq. 6, 8: the unsprung
         mass, the default) or the road acceleration :math:`\\ddot z_r` (a
@@ -200,7 +200,7 @@ class BioinspiredParams:
     def theta2(self) -> float:
         """Long-rod angle from :math:`L_1\\sin\\theta_1 = L_2\\sin\\theta_2`.
 
-        Table 2 omits it; this geometry makes :math:`h_1(0) = 0` (NOTES 4).
+        Table 2 omits it; this geometry makes :math:`h_1(0) = 0` (:doc:`reading 4 </readings>`).
         """
         return math.asin(self.L1 * math.sin(self.theta1) / self.L2)
 
@@ -362,7 +362,7 @@ class ControllerParams:
 class FACParams:
     """Fuzzy adaptive comparator of ref. [31], eq. (38)-(39), with a standard FLS.
 
-    The paper specifies only eq. (38)-(39) (NOTES 9); every other choice is a
+    The paper specifies only eq. (38)-(39) (:doc:`reading 11 </readings>`); every other choice is a
     parameter here. The FLS has Gaussian memberships on two inputs, the
     suspension's :math:`(z_1, z_2)` or the tracking states
     :math:`x_{s1} = z_1 - y_1`, :math:`x_{s2} = z_2 - y_2` (``fls_inputs``;
@@ -439,7 +439,7 @@ class RandomRoad:
         :math:`G_z(n_0)` [m^3] of eq. (56).
     hold_time : float
         Each sample of :math:`\\omega` is held this long [s]; the paper's
-        numbers follow unit-variance samples held 0.01 s (NOTES 2).
+        numbers follow unit-variance samples held 0.01 s (:doc:`reading 2 </readings>`).
     noise : {"held", "white"}
         ``"held"``: unit-variance samples (the paper's MATLAB ``randn``
         convention); ``"white"``: samples of variance ``1/hold_time``, the
@@ -572,7 +572,7 @@ class Disturbance:
 
     The paper's :math:`w = \\sin 3\\pi t + 0.2\\sin 30\\pi t` is read as an
     acceleration [m/s^2] of the sprung mass, i.e. a force :math:`m_s w`
-    (``kind="acceleration"``, NOTES 3); ``kind="force"`` applies it as a force
+    (``kind="acceleration"``, :doc:`reading 3 </readings>`); ``kind="force"`` applies it as a force
     in newtons, which leaves the passive RMS unchanged to three digits.
     """
 

@@ -2,7 +2,7 @@
 
 States :math:`x = [z_s, \\dot z_s, z_u, \\dot z_u]` (the paper's
 :math:`x_1..x_4`), inputs ``u`` (actuator force [N]), ``zr``, ``zr_dot`` (road)
-and ``w`` (sprung-mass acceleration disturbance [m/s^2], NOTES 3).
+and ``w`` (sprung-mass acceleration disturbance [m/s^2], :doc:`reading 3 </readings>`).
 
 The dynamics are plain functions of ``(t, x, u, p)`` with ``p`` the packed
 parameter vector of :func:`pack_plant`; :func:`plant_block` wraps them in a

@@ -6,7 +6,7 @@ one :class:`~ppfctl.params.PPF` for analysis and plotting.
 
 The transformation of eq. (12) as printed is
 :math:`\\varepsilon = \\ln((\\delta_L+\\xi)/(\\delta_U-\\xi))`; the exact inverse of
-eq. (11) is half of it (NOTES 5). Both are available: ``exact=False`` is the
+eq. (11) is half of it (:doc:`reading 7 </readings>`; errata ``eq12``). Both are available: ``exact=False`` is the
 printed form.
 """
 from __future__ import annotations

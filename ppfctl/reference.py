@@ -48,7 +48,7 @@ def pack_reference(params: Mapping, prefix: str = "reference") -> np.ndarray:
 
     Appends :math:`v_0 = L_1\\sin\\theta_1` and
     :math:`L_1\\cos\\theta_1 + L_2\\cos\\theta_2` with
-    :math:`\\theta_2 = \\arcsin(L_1\\sin\\theta_1/L_2)` (NOTES 4), and 1 when the
+    :math:`\\theta_2 = \\arcsin(L_1\\sin\\theta_1/L_2)` (:doc:`reading 4 </readings>`), and 1 when the
     road drives the reference (``base="road"``), else 0.
     """
     v = [float(params[f"{prefix}.{f}"]) for f in _FIELDS]

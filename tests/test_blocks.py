@@ -36,7 +36,7 @@ OUT = {name: i for i, name in enumerate(PROPOSED_OUTPUTS)}
 ])
 def test_h1_zero_at_rest_with_derived_theta2(L1, L2, theta1):
     """With theta2 from L1 sin(theta1) = L2 sin(theta2) the horizontal spring
-    is unstressed at y1 = 0: h1(0) = 0 (NOTES 4), so y = 0 is an equilibrium."""
+    is unstressed at y1 = 0: h1(0) = 0 (docs/readings.md, reading 4), so y = 0 is an equilibrium."""
     ref = BioinspiredParams(L1=L1, L2=L2, theta1=theta1)
     p = pack_reference(reference_params(ref))
     f, g, h1, h2 = reference_forces(0.0, 0.0, p)
@@ -106,7 +106,7 @@ def _reference_linear_hand(ref):
 
 def test_reference_linearisation():
     """The linearised reference block matches the hand-derived A, B, and is a
-    0.19 Hz isolator with damping ratio 0.0086 (NOTES 4: 'approx. 0.009')."""
+    0.19 Hz isolator with damping ratio 0.0086 (docs/readings.md, reading 4: 'ζ ≈ 0.009')."""
     ref = BioinspiredParams()
     lin = ct.linearize(reference_block(), [0, 0], [0])
     A = _reference_linear_hand(ref)

@@ -105,7 +105,7 @@ def test_breach_clip_continues_and_flags():
 
 
 def test_initial_condition_breach_reported():
-    """The paper's bump set violates Theorem 1 at t = 0 (NOTES 7): xi2(0) > 1."""
+    """The paper's bump set violates Theorem 1 at t = 0 (docs/readings.md, findings): xi2(0) > 1."""
     r = ppfctl.simulate("bump", "proposed")
     assert not r.completed
     assert r.funnel_breach == {"signal": "xi2", "time": 0.0}

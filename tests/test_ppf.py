@@ -88,7 +88,7 @@ def test_S_inverts_exact_transform(dl, du, f):
 @given(dl=delta, du=delta, f=frac)
 def test_S_of_half_printed_transform(dl, du, f):
     """The printed eq. (12) is twice the inverse of eq. (11):
-    S(eps_eq12(xi) / 2) = xi (NOTES 5)."""
+    S(eps_eq12(xi) / 2) = xi (docs/readings.md, reading 7)."""
     xi = _inside(dl, du, f)
     np.testing.assert_allclose(S(transform(xi, dl, du, False) / 2, dl, du), xi,
                                rtol=1e-9, atol=1e-12)

@@ -1,4 +1,4 @@
-"""The passive columns of Tables 3 and 5 are reproduced (NOTES 1-3)."""
+"""The passive columns of Tables 3 and 5 are reproduced (docs/readings.md, readings 1-3)."""
 import numpy as np
 import pytest
 
@@ -19,7 +19,7 @@ def test_passive_columns_match(table):
 
 def test_table3_scales_with_sqrt_speed():
     """The paper used one noise sequence at every speed: its passive RMS ratios
-    are sqrt(2), sqrt(3), sqrt(5) (NOTES 2); so are ours, to 1 %."""
+    are sqrt(2), sqrt(3), sqrt(5) (docs/readings.md, reading 2); so are ours, to 1 %."""
     rows = passive_table("table3", seeds=())
     base = rows[0]["ours"]
     for r, k in zip(rows[1:], (2, 3, 5)):

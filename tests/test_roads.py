@@ -54,7 +54,7 @@ def test_road_noise_unit_variance():
 @pytest.mark.parametrize("hold", [0.01, 0.001, 0.02])
 def test_road_noise_white_scaling(hold):
     """'white' samples are the 'held' ones divided by sqrt(hold_time): the
-    discretisation of unit-PSD white noise (NOTES 2)."""
+    discretisation of unit-PSD white noise (docs/readings.md, reading 2)."""
     held = road_noise(RandomRoad(hold_time=hold, seed=2), 1.0)
     white = road_noise(RandomRoad(hold_time=hold, seed=2, noise="white"), 1.0)
     np.testing.assert_allclose(white, held / math.sqrt(hold), rtol=1e-15)

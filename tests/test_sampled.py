@@ -231,7 +231,7 @@ def test_breach_is_reported_at_a_sample_without_nan():
 
 
 def test_breach_at_the_first_sample_simulates_nothing():
-    """Theorem 1's initial condition fails for the bump set (NOTES 7)."""
+    """Theorem 1's initial condition fails for the bump set (docs/readings.md, findings)."""
     r = _sampled("proposed", 1.0, scenario="bump", period=1e-3)
     assert r.time.size == 0 and not r.completed
     assert r.funnel_breach["time"] == 0.0 and "nothing simulated" in r.message

@@ -57,7 +57,7 @@ def test_u_dominates_violation_time():
     ("sine", [True, False, False]),
 ])
 def test_initial_conditions_of_the_paper(name, holds):
-    """NOTES 7: the bump and sine sets fail Theorem 1 at step 2 (xi2(0) = 1.22)."""
+    """docs/readings.md, findings: the bump and sine sets fail Theorem 1 at step 2 (xi2(0) = 1.22)."""
     rows = initial_conditions(paper_scenario(name))
     assert [r["holds"] for r in rows] == holds
     if name != "random":
