@@ -102,9 +102,10 @@ def systems() -> list[tuple[str, str, Scenario]]:
 #: Output step of every run [s]: five outputs per hold at the fastest rate
 #: of :data:`CONDITIONS` (a divisor of every period). The acceleration
 #: jumps at each update and then moves fast, and an integral over the record
-#: is a midpoint rule on each hold: with one output per hold the FAC at
-#: 10 kHz reads 4 % low and the tuned set at 1 kHz 10 % low; with five,
-#: 0.2 % (see :func:`~ppfctl.sampled.sample_instants`).
+#: is a midpoint rule on each hold, which misses what the state does within
+#: a hold when there is only one output per hold (see
+#: :func:`~ppfctl.sampled.sample_instants`; the errors are measured on the
+#: actuator page of the docs, docs/actuator.md).
 OUTPUT_DT = 2e-5
 
 

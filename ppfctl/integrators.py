@@ -7,9 +7,12 @@ python-control blocks wrap (:mod:`ppfctl.plant`, :mod:`ppfctl.reference`,
 flow of :func:`ppfctl.closed_loop`. Everything here compiles with numba (or
 runs as plain Python when numba is absent).
 
-Integration runs interval by interval between *stops* (output instants and
-the discontinuities of the input: the hold instants of the random road). A
-held noise value is constant on each interval, so no step straddles a jump.
+Integration runs interval by interval between *stops*: the discontinuities
+of the input (the hold instants of the random road, the update instants of a
+sampled controller) and, for the methods without dense output, the output
+instants. A held value is constant on each interval, so no step straddles a
+jump. dopri5's steps may cross output instants, which it interpolates (cubic
+Hermite on the step's end values and slopes).
 
 Methods
 -------

@@ -76,15 +76,15 @@ def sample_instants(actuator: ActuatorParams, duration: float,
     instants locked to the updates would see each hold interval at the same
     phase, right after its update: every metric is an integral over time
     (eq. 57), and the acceleration under a held force is a jump at the update
-    followed by a fast transient, so such a record reads the RMS low -- by
-    82 % for the ``tuned`` preset held at 1 kHz with 1 kHz outputs, 8 % at
-    10 kHz, and still 7 % with ten outputs per hold. With the offset every
+    followed by a fast transient, so such a record reads the RMS low (by how
+    much: "How these runs are recorded" on the actuator page of the docs,
+    docs/actuator.md, measured by ``ppfctl degrade``). With the offset every
     output stands at the midpoint of its share of a hold interval, which
     makes the record a midpoint rule, second order in the output step. With
     one output per hold, or fewer, it is a one-point rule at mid-hold, which
     misses what the state does within a hold: record several outputs per
-    hold for RMS values of a fast loop (the FAC held at 10 kHz reads 4 % low
-    with 1 kHz outputs, 0.2 % with five outputs per hold).
+    hold for RMS values of a fast loop (:data:`ppfctl.degrade.OUTPUT_DT`
+    records five).
 
     Parameters
     ----------

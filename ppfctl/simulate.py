@@ -5,9 +5,10 @@ Two engines run the same block functions:
 ``engine="default"``
     The closed loop composed from the block functions
     (:mod:`ppfctl.integrators`), compiled with numba, integrated interval by
-    interval between output instants and the hold instants of the road noise,
-    with an L-stable Rosenbrock method for the stiff PPF loops
-    (``method="auto"``).
+    interval between the hold instants of the road noise (and the output
+    instants, for the methods without dense output). ``method="auto"`` is
+    Radau IIA (order 5) for the stiff loops -- the PPF controllers and the
+    FAC -- and Dormand-Prince 5(4) for the passive loop.
 ``engine="control"``
     :func:`control.input_output_response` on :func:`ppfctl.closed_loop`, i.e.
     python-control's own path through the interconnected system, with SciPy's
@@ -171,9 +172,9 @@ _PPF_CONTROLLERS = ("proposed", "fac-ppf")
 
 #: Loops integrated by Radau IIA under ``method="auto"``: the PPF loops, whose
 #: barrier makes them stiff near a funnel wall, and the FAC, whose
-#: lambda2 = 1e4 1/s is: at rtol 1e-6 dopri5 runs at its stability limit there
-#: (168 k steps per 50 s) and its step-size chatter reaches the acceleration
-#: (RMS +0.3 %, ISO 2631 a_w +1.1 % against rtol 1e-8), Radau is within 1e-4.
+#: lambda2 = 1e4 1/s is: dopri5 runs at its stability limit there and its
+#: step-size chatter reaches the acceleration (measured on the engines page of
+#: the user guide and in the benchmarks).
 _STIFF_CONTROLLERS = ("proposed", "fac", "fac-ppf")
 
 #: Methods whose steps may cross output instants (cubic Hermite dense output).
