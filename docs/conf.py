@@ -27,9 +27,11 @@ and works offline. Decisions recorded here:
   cannot be resolved offline; they are listed in ``nitpick_ignore_regex`` for
   exactly those projects and render as plain text. This is the only
   deliberate suppression.
-* **MathJax** renders the formulas (``sphinx.ext.mathjax``); the pages load
-  it from its CDN, so formulas need a browser with network access (the
-  LaTeX source is in the page either way).
+* **MathJax ships with the build** (``sphinx-mathjax-offline``, a PyPI
+  package of MathJax 3): ``sphinx.ext.mathjax`` loads
+  ``_static/mathjax/tex-chtml.js`` from the built site, never a CDN, so the
+  formulas render in a browser without network access (checked in headless
+  Chromium by ``tests/test_docs_browser.py``).
 * **Gallery**: every ``examples/plot_*.py`` is executed at build time
   (sphinx-gallery, output in ``docs/auto_examples``, git-ignored); an
   exception in an example fails the build.
@@ -60,6 +62,7 @@ extensions = [
     "sphinx.ext.autosummary",
     "sphinx.ext.intersphinx",
     "sphinx.ext.mathjax",
+    "sphinx-mathjax-offline",  # MathJax copied into _static/mathjax (no CDN)
     "sphinx.ext.viewcode",
     "numpydoc",
     "myst_parser",
@@ -108,6 +111,9 @@ myst_heading_anchors = 3
 
 # -- Math --------------------------------------------------------------------
 math_number_all = False
+# Relative to _static/: the copy sphinx-mathjax-offline puts there (its own
+# setup() sets the same value; stated here so the choice is visible).
+mathjax_path = "mathjax/tex-chtml.js"
 
 # -- Intersphinx (offline-safe, see the module docstring) --------------------
 _INTERSPHINX_SITES = {
@@ -163,6 +169,9 @@ sphinx_gallery_conf = {
     "reference_url": {"ppfctl": None},
     "backreferences_dir": None,
     "show_memory": False,
+    # its sg_execution_times pages load jQuery and DataTables from CDNs, which
+    # an offline reader does not get; the build log prints the same times
+    "write_computation_times": False,
     "matplotlib_animations": False,
     "image_scrapers": ("matplotlib",),
     "capture_repr": ("_repr_html_", "__repr__"),

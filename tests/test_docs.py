@@ -207,3 +207,21 @@ def test_cli_reference_covers_the_parser():
             for flag in action.option_strings:
                 if flag not in ("-h", "--help"):
                     assert re.search(rf">{re.escape(flag)}\b", text), (name, flag)
+
+
+def test_landing_page_numbers_are_those_of_the_pages_it_cites():
+    """Each headline figure of docs/index.rst stands in a page that bullet cites."""
+    text = (DOCS / "index.rst").read_text(encoding="utf-8")
+    bullets = re.split(r"\n(?=\* )", text.split("What it finds", 1)[1].split(".. toctree::")[0])
+    bullets = [b for b in bullets if b.startswith("* ")]
+    assert len(bullets) >= 4, "the landing page lost its findings"
+    stale = []
+    for bullet in bullets:
+        cited = re.findall(r":doc:`([^`<>]+)`", bullet)
+        assert cited, f"a finding cites no page: {bullet[:60]}"
+        sources = " ".join(next(DOCS.glob(f"{doc}.*")).read_text(encoding="utf-8")
+                           for doc in cited)
+        numbers = set(re.findall(r"(?<![\w.])\d+\.\d+|\d+(?= %)", bullet))
+        stale += [(n, cited) for n in sorted(numbers)
+                  if not re.search(rf"(?<![\d.]){re.escape(n)}(?![\d])", sources)]
+    assert not stale, f"numbers on the landing page that its pages do not give: {stale}"
