@@ -7,9 +7,12 @@ python-control blocks wrap (:mod:`ppfctl.plant`, :mod:`ppfctl.reference`,
 flow of :func:`ppfctl.closed_loop`. Everything here compiles with numba (or
 runs as plain Python when numba is absent).
 
-Integration runs interval by interval between *stops* (output instants and
-the discontinuities of the input: the hold instants of the random road). A
-held noise value is constant on each interval, so no step straddles a jump.
+Integration runs interval by interval between *stops*: the discontinuities
+of the input (the hold instants of the random road, the update instants of a
+sampled controller) and, for the methods without dense output, the output
+instants. A held value is constant on each interval, so no step straddles a
+jump. dopri5's steps may cross output instants, which it interpolates (cubic
+Hermite on the step's end values and slopes).
 
 Methods
 -------
@@ -24,8 +27,9 @@ Methods
 ``"dopri5"``
     Dormand-Prince 5(4) (``ode45``) with step-size control: for non-stiff loops.
 ``"rk4"``, ``"euler"``
-    Fixed steps of size ``h``, as a Simulink user would run them (issue 4's
-    study of numerical artefacts).
+    Fixed steps of size ``h``, as a Simulink user would run them (the
+    numerical artefacts they produce are in the readings grid of
+    :doc:`/readings`).
 """
 from __future__ import annotations
 
