@@ -176,9 +176,11 @@ def build_parser() -> argparse.ArgumentParser:
                    metavar="S")
     _batch_args(w)
 
-    pr = sub.add_parser("prove", help="check the paper's claims with SymPy")
+    pr = sub.add_parser("prove", help="check the paper's claims with SymPy (exit 0: every "
+                        "claim decided, 4: some claim undecided)")
     pr.add_argument("--json", action="store_true",
-                    help="print a list of {id, statement, status, evidence}")
+                    help="print {claims: [{id, equation, statement, status, evidence, "
+                    "action}], counts: {status: n}, undecided: [id]}")
     pr.add_argument("--errata", metavar="FILE",
                     help="also write the docs' errata page (Markdown) to FILE")
 
@@ -371,8 +373,12 @@ def _cmd_sweep(args) -> int:
     return 0
 
 
+#: Exit status of ``ppfctl prove`` when some claim's check could not decide it.
+PROVE_UNDECIDED = 4
+
+
 def _cmd_prove(args) -> int:
-    from .symbolic import check_claims, errata_markdown
+    from .symbolic import check_claims, errata_markdown, summary_counts
 
     if args.errata:
         folder = os.path.dirname(os.path.abspath(args.errata))
@@ -380,19 +386,21 @@ def _cmd_prove(args) -> int:
             raise UsageError(f"--errata = {args.errata!r} is invalid: its folder is not a "
                              "writable folder")
     claims = check_claims()
+    undecided = [c.id for c in claims if c.status == "undecided"]
     if args.errata:
         with open(args.errata, "w") as fh:
             fh.write(errata_markdown(claims))
     if args.json:
-        print(json.dumps([c.as_dict() for c in claims]))
+        print(json.dumps({"claims": [c.as_dict() for c in claims],
+                          "counts": summary_counts(claims), "undecided": undecided}))
     else:
         for c in claims:
-            print(f"{c.id:10s} {c.status:9s} {c.statement}")
-            print(f"{'':21s}{c.evidence}")
-    undecided = [c.id for c in claims if c.status == "undecided"]
+            print(f"{c.id:18s} {c.status:9s} {c.equation}: {c.statement}")
+            print(f"{'':29s}{c.evidence}")
+        print(", ".join(f"{n} {st}" for st, n in summary_counts(claims).items()))
     if undecided:
         print(f"ppfctl: undecided claims: {', '.join(undecided)}", file=sys.stderr)
-        return 1
+        return PROVE_UNDECIDED
     return 0
 
 

@@ -1,0 +1,219 @@
+"""The bioinspired reference: eq. (6)-(8) from (A1)-(A4), Lemma 1, Theorem 1's initial condition."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import sympy as sp
+
+from ..params import BioinspiredParams
+from .core import Verdict, claim, fmt, identity, passive_run
+
+t = sp.Symbol("t", real=True)
+M, g, kh, kv, L1, L2, mu1, mu2, nx = sp.symbols("M g k_h k_v L1 L2 mu1 mu2 n_x", positive=True)
+th1, th2 = sp.symbols("theta1 theta2", positive=True)
+yr = sp.Function("y_r", real=True)(t)
+zu = sp.Function("z_u", real=True)(t)
+Y = sp.Symbol("Y", real=True)                 # y_r as a plain symbol
+V_OF = L1 * sp.sin(th1) + Y / 2
+SIG = [sp.sqrt(L1 ** 2 - V_OF ** 2), sp.sqrt(L2 ** 2 - V_OF ** 2)]
+XH = L1 * sp.cos(th1) + L2 * sp.cos(th2) - SIG[0] - SIG[1]     # horizontal spring deformation
+H1 = kh / 2 * XH * (V_OF / SIG[0] + V_OF / SIG[1])             # eq. (7)
+H2 = 1 / (2 * SIG[0]) + 1 / (2 * SIG[1])                        # eq. (7)
+
+
+def lemma1_bound(ref: BioinspiredParams | None = None, y_norm: float | None = None) -> dict:
+    """Lemma 1's constants for Table 2 and the admissible bound on :math:`|\\ddot z_u|`.
+
+    :math:`\\vartheta = (L_1 + L_2)/(2 L_1 L_2)`,
+    :math:`\\zeta = \\min\\{\\mu_1 k_v/M^2, (\\mu_1/M + 2\\mu_2 n_x\\vartheta)/M\\}` and
+    :math:`\\delta \\le \\zeta\\|\\bar y\\|_2/\\sqrt{(\\mu_1/M)^2 + 4}`, with
+    :math:`\\|\\bar y\\|` at most its domain's radius
+    :math:`\\min(L_1\\sin\\theta_1, L_1(1 - \\sin\\theta_1))` unless given.
+
+    Parameters
+    ----------
+    ref : BioinspiredParams, optional
+        Table 2 by default.
+    y_norm : float, optional
+        :math:`\\|\\bar y\\|_2`; default the domain radius.
+
+    Returns
+    -------
+    dict
+        ``vartheta, zeta, y_radius, delta`` (SI numbers; Lemma 1 mixes units, see
+        claim ``units_lemma1``).
+
+    Examples
+    --------
+    >>> from ppfctl.symbolic import lemma1_bound
+    >>> round(lemma1_bound()["vartheta"], 6)
+    7.5
+    """
+    ref = BioinspiredParams() if ref is None else ref
+    vt = (ref.L1 + ref.L2) / (2 * ref.L1 * ref.L2)
+    zeta = min(ref.mu1 / ref.M ** 2 * ref.k_v,
+               (ref.mu1 / ref.M + 2 * ref.mu2 * ref.n_x * vt) / ref.M)
+    radius = min(ref.L1 * math.sin(ref.theta1), ref.L1 * (1 - math.sin(ref.theta1)))
+    y_norm = radius if y_norm is None else y_norm
+    delta = zeta * y_norm / math.sqrt((ref.mu1 / ref.M) ** 2 + 4)
+    return {"vartheta": vt, "zeta": zeta, "y_radius": radius, "delta": delta}
+
+
+def _lagrange() -> sp.Expr:
+    """Eq. (A2)-(A4) worked out: the left side of 'M y_r_ddot + ... = -M zu_ddot' plus M zu_ddot."""
+    y = yr + zu
+    ydot = sp.diff(y, t)
+    x_t = XH.subs(Y, yr)
+    phi = sum(sp.asin(V_OF.subs(Y, yr) / L) - th for L, th in ((L1, th1), (L2, th2)))
+    dy = sp.Symbol("Delta_y", positive=True)
+    T = M * ydot ** 2 / 2                                                # (A2)
+    V = kh * x_t ** 2 / 2 + kv * (yr - dy) ** 2 / 2 + M * g * y          # (A3)
+    # generalised coordinate y (z_u given): d/dy = d/dy_r
+    ys, yd = sp.symbols("ys yd", real=True)
+    Ls = (T - V).subs(sp.diff(yr, t), yd - sp.diff(zu, t)).subs(yr, ys - zu)
+    dLdyd = sp.diff(Ls, yd).subs(yd, ydot).subs(ys, y)
+    dLdy = sp.diff(Ls, ys).subs(yd, ydot).subs(ys, y)
+    friction = -mu1 * sp.diff(yr, t) - mu2 * nx * sp.diff(phi, t) * sp.diff(
+        phi.subs(yr, Y), Y).subs(Y, yr)                                  # (A4) right side
+    lhs = sp.diff(dLdyd, t) - dLdy - friction
+    return sp.expand(lhs.subs(dy, M * g / kv))
+
+
+def _check_a2_a4(eq6) -> Verdict:
+    v = identity(_lagrange(), eq6, "(A2)-(A4) worked out (Delta_y = M g/k_v, phi_i = "
+                 "asin(v/L_i) - theta_i) minus eq. (6)")
+    if v.status != "refuted":
+        return v
+    h2, yd = H2.subs(Y, yr), sp.diff(yr, t)
+    rest = sp.simplify(_lagrange() - eq6 - mu2 * nx * (h2 ** 2 - h2) * yd)
+    named = " = mu2 n_x (h2^2 - h2) y_r_dot: (A4)'s friction mu2 n_x phi_dot dphi/dy = mu2 " \
+        "n_x h2^2 y_r_dot, since dphi/dy_r = h2" if rest == 0 else ""
+    return Verdict("refuted", v.evidence + named + ". The other terms (M y_ddot, h1 of eq. 7, "
+                   "k_v y_r once the static deflection balances M g, mu1 y_r_dot) agree.", v.data)
+
+
+@claim("A2_A4", "eq. (A2)-(A4) -> eq. (6)-(8)", "Lagrange's equation with (A2)-(A4) gives "
+       "eq. (6): M y_r_ddot + h1 + k_v y_r + mu1 y_r_dot + mu2 n_x h2 y_r_dot = -M zu_ddot",
+       "ppfctl.reference implements eq. (6)-(8) as printed (h2 to the first power). The "
+       "derived friction term mu2 n_x h2^2 y_r_dot is 8.4x larger at rest for Table 2 (h2(0) "
+       "= 8.4 1/m); adopting it would change the reference's damping, i.e. every simulation, "
+       "so it is reported, not made the default.",
+       check=lambda eq6: _check_a2_a4(eq6),
+       mutate=lambda eq6: eq6 + mu2 * nx * (H2.subs(Y, yr) ** 2 - H2.subs(Y, yr))
+       * sp.diff(yr, t))
+def _a2_a4():
+    h1, h2 = H1.subs(Y, yr), H2.subs(Y, yr)
+    yd = sp.diff(yr, t)
+    return M * sp.diff(yr, t, 2) + h1 + kv * yr + mu1 * yd + mu2 * nx * h2 * yd \
+        + M * sp.diff(zu, t, 2)
+
+
+@claim("eq7_h1", "eq. (7)", "h1 = k_h/2 (L1 cos th1 + L2 cos th2 - sigma1 - sigma2)(v/sigma1 + "
+       "v/sigma2) is the horizontal spring's force d/dy_r (k_h x^2/2)",
+       "ppfctl.reference.reference_forces uses eq. (7).",
+       check=lambda h: identity(sp.diff(kh * XH ** 2 / 2, Y), h, "d/dy_r (k_h x^2/2) minus h1"),
+       mutate=lambda h: h.subs({V_OF / SIG[0]: V_OF ** 2 / SIG[0], V_OF / SIG[1]: V_OF ** 2 / SIG[1]}))
+def _eq7_h1():
+    return H1
+
+
+@claim("A1", "eq. (A1)", "eq. (A1)'s f = k_v y_r + k_h/2 (...)(v^2/sigma1 + v^2/sigma2) is "
+       "the force of eq. (7)-(8)",
+       "ppfctl uses eq. (7) (v/sigma), which the derivation gives (claim eq7_h1).",
+       check=lambda f: identity(kv * Y + sp.diff(kh * XH ** 2 / 2, Y), f,
+                                "k_v y_r + d/dy_r (k_h x^2/2) minus (A1)"),
+       mutate=lambda f: kv * Y + H1)
+def _a1():
+    return kv * Y + kh / 2 * XH * (V_OF ** 2 / SIG[0] + V_OF ** 2 / SIG[1])
+
+
+def _check_vartheta(vt) -> Verdict:
+    vv = sp.Symbol("v", real=True)
+    h2v = 1 / (2 * sp.sqrt(L1 ** 2 - vv ** 2)) + 1 / (2 * sp.sqrt(L2 ** 2 - vv ** 2))
+    at0 = sp.simplify(h2v.subs(vv, 0) - vt)
+    slope = sp.simplify(sp.diff(h2v, vv) / vv)       # > 0: h2 grows with |v|
+    ok = at0 == 0 and bool(slope.subs({L1: 1, L2: 2, vv: sp.Rational(1, 2)}).is_positive) \
+        and sp.simplify(slope).is_positive is not False
+    return Verdict("proved" if ok else "refuted",
+                   f"h2(v) = {h2v}; h2(0) - vartheta = {at0}; h2'(v)/v = {slope} > 0, so "
+                   "vartheta is the minimum of h2 over |v| < L1: the friction term is at "
+                   "least mu2 n_x vartheta y2^2, as Lemma 1 uses it.")
+
+
+@claim("lemma1_vartheta", "Lemma 1", "vartheta = (L1 + L2)/(2 L1 L2) is the least value of h2 "
+       "(so the friction damping is at least mu2 n_x vartheta)",
+       "lemma1_bound computes it; ppfctl.verify compares |zu_ddot| with delta (condition lemma1).",
+       check=_check_vartheta, mutate=lambda vt: 2 * vt)
+def _lemma1_vartheta():
+    return (L1 + L2) / (2 * L1 * L2)
+
+
+def _check_lemma1(st) -> Verdict:
+    lb = lemma1_bound()
+    seen = st["max_zu_ddot"]
+    holds = seen < lb["delta"]
+    return Verdict("numeric", f"Table 2: vartheta = {fmt(lb['vartheta'])} 1/m, zeta = "
+                   f"{fmt(lb['zeta'])}, ||y|| at most the domain radius {fmt(lb['y_radius'], 3)} "
+                   f"m: delta <= {fmt(lb['delta'], 3)} m/s^2 (SI numbers; the expression mixes "
+                   f"units, claim units_lemma1). The unsprung acceleration {st['source']} "
+                   f"reaches {fmt(seen, 3)} m/s^2 ({fmt(seen / lb['delta'], 2)} x delta): "
+                   f"Lemma 1's hypothesis {'holds' if holds else 'fails'}"
+                   + ("" if holds else " on the paper's own road; its conclusion is not "
+                      "available for Theorem 1") + ".",
+                   lb | {"max_zu_ddot": seen, "holds": bool(holds)})
+
+
+@claim("lemma1", "Lemma 1", "|zu_ddot| < delta <= zeta ||y|| / sqrt((mu1/M)^2 + 4) holds, so "
+       "the reference (8) is uniformly ultimately bounded",
+       "ppfctl.verify reports the condition on every run (condition lemma1).",
+       check=_check_lemma1,
+       mutate=lambda st: {**st, "max_zu_ddot": lemma1_bound()["delta"] / 2})
+def _lemma1():
+    r = passive_run()
+    return {"max_zu_ddot": float(np.max(np.abs(r["zu_ddot"]))),
+            "source": "in the passive 50 s run at 100 km/h (seed 0)"}
+
+
+def _check_ic(scn) -> Verdict:
+    from ..verify import initial_conditions
+
+    rows = initial_conditions(scn)
+    text = "; ".join(
+        f"step {r['step']}: min(dL, dU) rho0 = {fmt(r['lhs'])} vs |e(0)| = "
+        + ("undefined (previous step outside)" if r["rhs"] is None else fmt(r["rhs"]))
+        + (f", xi(0) = {fmt(r['xi0'])}" if r["xi0"] is not None else "")
+        + (" holds" if r["holds"] else " FAILS") for r in rows)
+    ok = all(r["holds"] for r in rows)
+    return Verdict("proved" if ok else "refuted",
+                   f"{scn.name} set (u2_form = {scn.controller.u2_form}): {text}.",
+                   {"rows": rows})
+
+
+def _ic_claim(name: str):
+    def build():
+        from ..params import paper_scenario
+        return paper_scenario(name)
+
+    def mutate(scn):
+        import dataclasses
+        from ..params import PPF
+        c = scn.controller
+        if all(r["holds"] for r in _check_ic(scn).data["rows"]):
+            # start far outside the first funnel
+            return dataclasses.replace(scn, x0=(10 * c.ppf1.rho0 + 0.1,) + tuple(scn.x0[1:]))
+        # widen every funnel a hundredfold
+        wide = {f"ppf{i}": PPF(100 * p.rho0, p.rho_inf, p.l, p.delta_L, p.delta_U,
+                               *((100 * p.lower_rho0, p.lower_rho_inf, p.lower_l)
+                                 if p.asymmetric else ()))
+                for i, p in zip((1, 2, 3), c.ppfs())}
+        return dataclasses.replace(scn, controller=dataclasses.replace(c, **wide))
+
+    claim(f"theorem1_ic_{name}", "Theorem 1", f"the {name} parameter set of Sec. 4 satisfies "
+          "min{delta_Li, delta_Ui} rho_i0 > |e_i(0)|, i = 1, 2, 3",
+          "ppfctl verify refuses to simulate a set that fails it (exit 3) unless --force.",
+          check=_check_ic, mutate=mutate)(build)
+
+
+for _name in ("random", "bump", "sine"):
+    _ic_claim(_name)
