@@ -66,7 +66,6 @@ extensions = [
     "sphinx_gallery.gen_gallery",
     "cliref",          # docs/_ext/cliref.py: CLI reference from build_parser()
     "apipages",        # docs/_ext/apipages.py: one API page per public module
-    "mdroles",         # docs/_ext/mdroles.py: :role:`x` in generated Markdown
     "optionaltoc",     # docs/_ext/optionaltoc.py: toctree of pages other work adds
 ]
 

@@ -18,13 +18,15 @@ check from the statement it checks:
     The computation could not decide (or raised): ``ppfctl prove`` then exits
     with status 4.
 
-Modules by topic: :mod:`~ppfctl.symbolic.transform` (eq. 10-12, 24, 32, 37),
-:mod:`~ppfctl.symbolic.lyapunov` (eq. 3, 19-31, Remark 4),
-:mod:`~ppfctl.symbolic.tyre` (eq. 33-36), :mod:`~ppfctl.symbolic.fac`
-(eq. 38-54), :mod:`~ppfctl.symbolic.appendix` ((A1)-(A4), Lemma 1,
-Theorem 1's initial condition) and :mod:`~ppfctl.symbolic.units`.
+Modules by topic: ``transform`` (eq. 10-12, 24, 32, 37), ``lyapunov``
+(eq. 3, 19-31, Remark 4), ``tyre`` (eq. 33-36), ``fac`` (eq. 38-54),
+``appendix`` ((A1)-(A4), Lemma 1, Theorem 1's initial condition) and
+``units``; ``core`` holds the registry. A claim's mutation (``Spec.mutate``)
+is a changed statement its check must answer with the opposite verdict.
 """
 from __future__ import annotations
+
+import re
 
 from . import transform, lyapunov, tyre, fac, appendix, units  # noqa: F401  (register claims)
 from .appendix import lemma1_bound
@@ -61,7 +63,7 @@ def check_claim(claim_id: str) -> Claim:
     Parameters
     ----------
     claim_id : str
-        A key of :data:`CLAIMS`.
+        A key of ``CLAIMS``.
 
     Returns
     -------
@@ -81,10 +83,14 @@ def _cell(text: str) -> str:
     return text.replace("|", "\\|").replace("\n", " ")
 
 
+#: a sentence ends at ". " before a capital, except after "eq", "Eq", "e.g", "Sec"
+_SENTENCE_END = re.compile(r"(?<!\beq)(?<!\bEq)(?<!e\.g)(?<!\bSec)\.\s+(?=[A-Z])")
+
+
 def _finding(c: Claim) -> str:
     """The evidence's first sentence, for the summary table."""
-    first = c.evidence.split(". ")[0].rstrip(".")
-    return first if len(first) <= 160 else first[:157] + "..."
+    first = _SENTENCE_END.split(c.evidence, maxsplit=1)[0].rstrip(".")
+    return first if len(first) <= 200 else first[:197] + "..."
 
 
 def errata_markdown(claims: list[Claim] | None = None) -> str:
@@ -110,11 +116,11 @@ def errata_markdown(claims: list[Claim] | None = None) -> str:
              "|---|---|---|---|---|"]
     for c in claims:
         status = c.status if c.status != "numeric" else f"numeric ({c.verdict})"
-        lines.append(f"| [{c.id}](#{c.id.lower()}) | {_cell(c.equation)} | {status} | "
+        lines.append(f"| {c.id} | {_cell(c.equation)} | {status} | "
                      f"{_cell(_finding(c))} | {_cell(c.action)} |")
     lines.append("")
     for c in claims:
-        lines += [f"({c.id.lower()})=", f"## {c.id}: {c.status}", "",
+        lines += [f"## {c.id}: {c.status}", "",
                   f"**{_cell(c.equation)}.** *{c.statement}*", "", c.evidence, "",
                   f"What ppfctl does: {c.action}", ""]
     return "\n".join(lines)

@@ -9,17 +9,31 @@ import sympy as sp
 from ..params import BioinspiredParams
 from .core import Verdict, claim, fmt, identity, passive_run
 
-t = sp.Symbol("t", real=True)
 M, g, kh, kv, L1, L2, mu1, mu2, nx = sp.symbols("M g k_h k_v L1 L2 mu1 mu2 n_x", positive=True)
 th1, th2 = sp.symbols("theta1 theta2", positive=True)
-yr = sp.Function("y_r", real=True)(t)
-zu = sp.Function("z_u", real=True)(t)
-Y = sp.Symbol("Y", real=True)                 # y_r as a plain symbol
-V_OF = L1 * sp.sin(th1) + Y / 2
-SIG = [sp.sqrt(L1 ** 2 - V_OF ** 2), sp.sqrt(L2 ** 2 - V_OF ** 2)]
+vv = sp.Symbol("v", real=True)               # v(y_r) = L1 sin(theta1) + y_r/2, so d/dy_r = d/dv / 2
+SIG = [sp.Function("sigma1", positive=True)(vv), sp.Function("sigma2", positive=True)(vv)]
+#: sigma_i = sqrt(L_i^2 - v^2): d sigma_i/dv = -v/sigma_i
+SIG_D = {sp.Derivative(SIG[0], vv): -vv / SIG[0], sp.Derivative(SIG[1], vv): -vv / SIG[1]}
+Y = 2 * (vv - L1 * sp.sin(th1))               # y_r in terms of v
 XH = L1 * sp.cos(th1) + L2 * sp.cos(th2) - SIG[0] - SIG[1]     # horizontal spring deformation
-H1 = kh / 2 * XH * (V_OF / SIG[0] + V_OF / SIG[1])             # eq. (7)
+H1 = kh / 2 * XH * (vv / SIG[0] + vv / SIG[1])                 # eq. (7)
 H2 = 1 / (2 * SIG[0]) + 1 / (2 * SIG[1])                        # eq. (7)
+
+
+def d_dyr(expr):
+    """d/dy_r through v (chain rule, dv/dy_r = 1/2)."""
+    return (sp.diff(expr, vv) / 2).subs(SIG_D)
+
+
+def _dphi_dv():
+    """d phi_i/dv from sin(theta_i + phi_i) = v/L_i, with cos(theta_i + phi_i) = sigma_i/L_i."""
+    out = []
+    for L, th, sig in ((L1, th1, SIG[0]), (L2, th2, SIG[1])):
+        phi = sp.Function("phi")(vv)
+        d = sp.solve(sp.diff(sp.sin(th + phi) - vv / L, vv), sp.Derivative(phi, vv))[0]
+        out.append(d.subs(sp.cos(th + phi), sig / L))
+    return out
 
 
 def lemma1_bound(ref: BioinspiredParams | None = None, y_norm: float | None = None) -> dict:
@@ -60,24 +74,24 @@ def lemma1_bound(ref: BioinspiredParams | None = None, y_norm: float | None = No
     return {"vartheta": vt, "zeta": zeta, "y_radius": radius, "delta": delta}
 
 
+yr, yrd, yrdd, zudd, dy = sp.symbols("y_r yr_dot yr_ddot zu_ddot Delta_y", real=True)
+
+
 def _lagrange() -> sp.Expr:
-    """Eq. (A2)-(A4) worked out: the left side of 'M y_r_ddot + ... = -M zu_ddot' plus M zu_ddot."""
-    y = yr + zu
-    ydot = sp.diff(y, t)
-    x_t = XH.subs(Y, yr)
-    phi = sum(sp.asin(V_OF.subs(Y, yr) / L) - th for L, th in ((L1, th1), (L2, th2)))
-    dy = sp.Symbol("Delta_y", positive=True)
-    T = M * ydot ** 2 / 2                                                # (A2)
-    V = kh * x_t ** 2 / 2 + kv * (yr - dy) ** 2 / 2 + M * g * y          # (A3)
-    # generalised coordinate y (z_u given): d/dy = d/dy_r
-    ys, yd = sp.symbols("ys yd", real=True)
-    Ls = (T - V).subs(sp.diff(yr, t), yd - sp.diff(zu, t)).subs(yr, ys - zu)
-    dLdyd = sp.diff(Ls, yd).subs(yd, ydot).subs(ys, y)
-    dLdy = sp.diff(Ls, ys).subs(yd, ydot).subs(ys, y)
-    friction = -mu1 * sp.diff(yr, t) - mu2 * nx * sp.diff(phi, t) * sp.diff(
-        phi.subs(yr, Y), Y).subs(Y, yr)                                  # (A4) right side
-    lhs = sp.diff(dLdyd, t) - dLdy - friction
-    return sp.expand(lhs.subs(dy, M * g / kv))
+    """(A2)-(A4) worked out, as 'left side of eq. (6) + M zu_ddot' (zero on solutions).
+
+    y = y_r + z_u is the coordinate (z_u given): d/dt dT/dy_dot = M (yr_ddot + zu_ddot);
+    dV/dy = d/dy_r of (A3); (A4)'s friction is mu2 n_x phi_dot dphi/dy with
+    phi_dot = (dphi/dy_r) yr_dot.
+    """
+    V = kh * XH ** 2 / 2 + kv * (Y - dy) ** 2 / 2 + M * g * Y      # (A3); M g z_u drops out
+    dphi = sum(_dphi_dv()) / 2                                      # d phi/dy_r
+    lhs = M * (yrdd + zudd) + d_dyr(V) + mu1 * yrd + mu2 * nx * dphi * yrd * dphi
+    return lhs.subs(dy, M * g / kv)
+
+
+def _eq6_lhs(h2_power: int):
+    return M * yrdd + H1 + kv * Y + mu1 * yrd + mu2 * nx * H2 ** h2_power * yrd + M * zudd
 
 
 def _check_a2_a4(eq6) -> Verdict:
@@ -85,8 +99,7 @@ def _check_a2_a4(eq6) -> Verdict:
                  "asin(v/L_i) - theta_i) minus eq. (6)")
     if v.status != "refuted":
         return v
-    h2, yd = H2.subs(Y, yr), sp.diff(yr, t)
-    rest = sp.simplify(_lagrange() - eq6 - mu2 * nx * (h2 ** 2 - h2) * yd)
+    rest = sp.simplify(_lagrange() - eq6 - mu2 * nx * (H2 ** 2 - H2) * yrd)
     named = " = mu2 n_x (h2^2 - h2) y_r_dot: (A4)'s friction mu2 n_x phi_dot dphi/dy = mu2 " \
         "n_x h2^2 y_r_dot, since dphi/dy_r = h2" if rest == 0 else ""
     return Verdict("refuted", v.evidence + named + ". The other terms (M y_ddot, h1 of eq. 7, "
@@ -100,20 +113,16 @@ def _check_a2_a4(eq6) -> Verdict:
        "= 8.4 1/m); adopting it would change the reference's damping, i.e. every simulation, "
        "so it is reported, not made the default.",
        check=lambda eq6: _check_a2_a4(eq6),
-       mutate=lambda eq6: eq6 + mu2 * nx * (H2.subs(Y, yr) ** 2 - H2.subs(Y, yr))
-       * sp.diff(yr, t))
+       mutate=lambda eq6: _eq6_lhs(2))
 def _a2_a4():
-    h1, h2 = H1.subs(Y, yr), H2.subs(Y, yr)
-    yd = sp.diff(yr, t)
-    return M * sp.diff(yr, t, 2) + h1 + kv * yr + mu1 * yd + mu2 * nx * h2 * yd \
-        + M * sp.diff(zu, t, 2)
+    return _eq6_lhs(1)
 
 
 @claim("eq7_h1", "eq. (7)", "h1 = k_h/2 (L1 cos th1 + L2 cos th2 - sigma1 - sigma2)(v/sigma1 + "
        "v/sigma2) is the horizontal spring's force d/dy_r (k_h x^2/2)",
        "ppfctl.reference.reference_forces uses eq. (7).",
-       check=lambda h: identity(sp.diff(kh * XH ** 2 / 2, Y), h, "d/dy_r (k_h x^2/2) minus h1"),
-       mutate=lambda h: h.subs({V_OF / SIG[0]: V_OF ** 2 / SIG[0], V_OF / SIG[1]: V_OF ** 2 / SIG[1]}))
+       check=lambda h: identity(d_dyr(kh * XH ** 2 / 2), h, "d/dy_r (k_h x^2/2) minus h1"),
+       mutate=lambda h: h * vv)
 def _eq7_h1():
     return H1
 
@@ -121,11 +130,11 @@ def _eq7_h1():
 @claim("A1", "eq. (A1)", "eq. (A1)'s f = k_v y_r + k_h/2 (...)(v^2/sigma1 + v^2/sigma2) is "
        "the force of eq. (7)-(8)",
        "ppfctl uses eq. (7) (v/sigma), which the derivation gives (claim eq7_h1).",
-       check=lambda f: identity(kv * Y + sp.diff(kh * XH ** 2 / 2, Y), f,
+       check=lambda f: identity(kv * Y + d_dyr(kh * XH ** 2 / 2), f,
                                 "k_v y_r + d/dy_r (k_h x^2/2) minus (A1)"),
        mutate=lambda f: kv * Y + H1)
 def _a1():
-    return kv * Y + kh / 2 * XH * (V_OF ** 2 / SIG[0] + V_OF ** 2 / SIG[1])
+    return kv * Y + kh / 2 * XH * (vv ** 2 / SIG[0] + vv ** 2 / SIG[1])
 
 
 def _check_vartheta(vt) -> Verdict:
