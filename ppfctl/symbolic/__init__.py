@@ -79,8 +79,13 @@ def summary_counts(claims: list[Claim]) -> dict[str, int]:
     return {st: sum(c.status == st for c in claims) for st in STATUSES}
 
 
+def _md(text: str) -> str:
+    """SymPy's ``a*b`` and ``x**2`` would turn into emphasis in Markdown."""
+    return text.replace("*", "\\*")
+
+
 def _cell(text: str) -> str:
-    return text.replace("|", "\\|").replace("\n", " ")
+    return _md(text).replace("|", "\\|").replace("\n", " ")
 
 
 #: a sentence ends at ". " before a capital, except after "eq", "Eq", "e.g", "Sec"
@@ -121,6 +126,6 @@ def errata_markdown(claims: list[Claim] | None = None) -> str:
     lines.append("")
     for c in claims:
         lines += [f"## {c.id}: {c.status}", "",
-                  f"**{_cell(c.equation)}.** *{c.statement}*", "", c.evidence, "",
-                  f"What ppfctl does: {c.action}", ""]
+                  f"**{_cell(c.equation)}.** *{_md(c.statement)}*", "", _md(c.evidence), "",
+                  f"What ppfctl does: {_md(c.action)}", ""]
     return "\n".join(lines)
