@@ -19,12 +19,12 @@ EXPECTED = {
     "eq27": "proved", "eq28_step": "refuted", "eq28_algebra": "proved", "eq16": "refuted",
     "remark4": "refuted", "eq28_Q2": "refuted", "eq30": "proved", "eq31": "refuted",
     "eq33": "refuted", "eq34_young": "proved", "eq34_last": "refuted",
-    "eq34_scale": "refuted", "eq35": "proved", "eq36": "refuted", "eq36_road": "refuted",
+    "eq34_scale": "refuted", "eq35": "proved", "eq35_state": "proved", "eq36": "refuted", "eq36_road": "refuted",
     "eq33_35": "numeric",
     "eq41": "refuted", "eq41_result": "refuted", "eq48": "refuted", "eq43": "proved",
     "eq44": "proved", "eq49": "refuted", "eq50": "refuted", "eq51": "refuted",
     "eq51_cond3": "refuted", "eq51_feasible": "refuted", "eq52": "proved",
-    "eq53": "refuted", "eq54": "refuted",
+    "eq53": "refuted", "eq53_k3": "proved", "eq54": "refuted",
     "A2_A4": "refuted", "eq7_h1": "proved", "A1": "refuted", "lemma1_vartheta": "proved",
     "lemma1": "numeric", "theorem1_ic_random": "proved", "theorem1_ic_bump": "refuted",
     "theorem1_ic_sine": "refuted",
@@ -57,6 +57,12 @@ def test_mutation_flips_verdict(cid, claims):
 def test_numeric_claims_fail_for_the_paper(claims):
     assert not claims["eq33_35"].data["holds"]
     assert not claims["lemma1"].data["holds"]
+
+
+@pytest.mark.parametrize("cid, key", [("eq33_35", "w_bar"), ("lemma1", "max_zu_ddot")])
+def test_numeric_claim_with_a_failed_run_is_undecided(cid, key):
+    spec = CLAIMS[cid]
+    assert spec.run({**spec.statement(), key: float("nan")}).status == "undecided"
 
 
 def test_a_raising_check_is_undecided():

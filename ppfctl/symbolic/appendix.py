@@ -102,16 +102,22 @@ def _check_a2_a4(eq6) -> Verdict:
     rest = sp.simplify(_lagrange() - eq6 - mu2 * nx * (H2 ** 2 - H2) * yrd)
     named = " = mu2 n_x (h2^2 - h2) y_r_dot: (A4)'s friction mu2 n_x phi_dot dphi/dy = mu2 " \
         "n_x h2^2 y_r_dot, since dphi/dy_r = h2" if rest == 0 else ""
+    ref = BioinspiredParams()
+    h2_0 = 1 / (2 * ref.L1 * math.cos(ref.theta1)) + 1 / (2 * ref.L2 * math.cos(ref.theta2))
     return Verdict("refuted", v.evidence + named + ". The other terms (M y_ddot, h1 of eq. 7, "
-                   "k_v y_r once the static deflection balances M g, mu1 y_r_dot) agree.", v.data)
+                   "k_v y_r once the static deflection balances M g, mu1 y_r_dot) agree. For "
+                   f"Table 2 at rest h2 = {fmt(h2_0, 3)} 1/m, so the derived friction is "
+                   f"{fmt(h2_0, 3)} times the printed one ({fmt(ref.mu2 * ref.n_x * h2_0, 3)} vs "
+                   f"{fmt(ref.mu2 * ref.n_x * h2_0 ** 2, 3)} N s/m against mu1 = {fmt(ref.mu1)}).",
+                   v.data | {"h2_at_rest": h2_0})
 
 
 @claim("A2_A4", "eq. (A2)-(A4) -> eq. (6)-(8)", "Lagrange's equation with (A2)-(A4) gives "
        "eq. (6): M y_r_ddot + h1 + k_v y_r + mu1 y_r_dot + mu2 n_x h2 y_r_dot = -M zu_ddot",
        "ppfctl.reference implements eq. (6)-(8) as printed (h2 to the first power). The "
-       "derived friction term mu2 n_x h2^2 y_r_dot is 8.4x larger at rest for Table 2 (h2(0) "
-       "= 8.4 1/m); adopting it would change the reference's damping, i.e. every simulation, "
-       "so it is reported, not made the default.",
+       "derived friction term mu2 n_x h2^2 y_r_dot is h2 times larger (see the evidence); "
+       "adopting it would change the reference's damping, i.e. every simulation, so it is "
+       "reported, not made an option here.",
        check=lambda eq6: _check_a2_a4(eq6),
        mutate=lambda eq6: _eq6_lhs(2))
 def _a2_a4():
@@ -161,6 +167,8 @@ def _lemma1_vartheta():
 def _check_lemma1(st) -> Verdict:
     lb = lemma1_bound()
     seen = st["max_zu_ddot"]
+    if not math.isfinite(seen):
+        return Verdict("undecided", f"max |zu_ddot| = {seen} {st['source']}")
     holds = seen < lb["delta"]
     return Verdict("numeric", f"Table 2: vartheta = {fmt(lb['vartheta'])} 1/m, zeta = "
                    f"{fmt(lb['zeta'])}, ||y|| at most the domain radius {fmt(lb['y_radius'], 3)} "

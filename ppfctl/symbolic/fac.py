@@ -272,6 +272,21 @@ def _eq53():
             - 2 * beta * x2 * u2)
 
 
+def _check_k3(gains) -> Verdict:
+    rows = "; ".join(f"{n}: k3 = {k:g}" for n, k in gains.items())
+    if all(k >= 0.5 for k in gains.values()):
+        return Verdict("proved", f"{rows}: each >= 1/2.")
+    return Verdict("refuted", f"{rows}: not all >= 1/2, so eq. (53)'s first step fails.")
+
+
+@claim("eq53_k3", "eq. (53), first step", "the paper's parameter sets have k3 >= 1/2, as "
+       "eq. (53)'s first step needs", "None needed.", check=_check_k3,
+       mutate=lambda g: {**g, "random": 0.4})
+def _eq53_k3():
+    from ..params import paper_scenario
+    return {n: paper_scenario(n).controller.k3 for n in ("random", "bump", "sine")}
+
+
 def _check_eq54(printed) -> Verdict:
     xi1, xi2, ep1, rho1, rho2, k1, beta = sp.symbols("xi1 xi2 epsilon1 rho1 rho2 k1 beta",
                                                      real=True)

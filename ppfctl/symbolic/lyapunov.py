@@ -179,10 +179,11 @@ def _check_eq16(sites) -> Verdict:
     text = "; ".join(f"u2 = {U2_FORMS.get(k, k)}: {', '.join(v)}" for k, v in groups.items())
     if len(groups) == 1:
         return Verdict("proved", f"every site uses one u2 ({text}).", {"groups": groups})
+    from ..params import SuspensionParams
     return Verdict("refuted", f"the paper uses two different u2: {text}. Units do not decide "
                    "it (k2 may carry m/(kg s) in eq. 16, m/s in Remark 4; claim units_eq16). "
-                   "eq. (16)'s u2 is 1/theta = m_s = 240 times Remark 4's for the same k2.",
-                   {"groups": groups})
+                   f"For the same k2, eq. (16)'s u2 is 1/theta = m_s = {SuspensionParams().m_s:g}"
+                   " times Remark 4's.", {"groups": groups})
 
 
 def _sites_u2():

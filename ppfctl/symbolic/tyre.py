@@ -184,6 +184,27 @@ def _eq34_scale():
     return "printed"
 
 
+def _check_state_bound(lam) -> Verdict:
+    P = tyre_load_bound()["P"]
+    d = lam(P)
+    rng = np.random.default_rng(0)
+    for x in rng.normal(size=(2000, 2)) * np.array([1e-2, 1.0]):
+        V = float(x @ P @ x)
+        if max(abs(x)) ** 2 > V / d * (1 + 1e-12):
+            return Verdict("refuted", f"x = {np.round(x, 5).tolist()}: max|x_i|^2 = "
+                           f"{fmt(max(abs(x)) ** 2)} > V_x/{fmt(d)} = {fmt(V / d)}.",
+                           {"counterexample": x.tolist()})
+    return Verdict("proved", f"x_i^2 <= |x|^2 <= x^T P x / lambda_min(P) (Rayleigh; "
+                   f"lambda_min(P) = {fmt(d)} for Q = I); no counterexample in 2000 samples.")
+
+
+@claim("eq35_state", "eq. (35), after", "|x_i| <= sqrt((V_x(0) + W/ell)/lambda_min(P)), i = 3, 4",
+       "None needed (given a valid bound on V_x).", check=_check_state_bound,
+       mutate=lambda lam: (lambda P: float(np.linalg.eigvalsh(P).max())))
+def _eq35_state():
+    return lambda P: float(np.linalg.eigvalsh(P).min())
+
+
 V0, W, ell, tt = sp.symbols("V0 W ell t", positive=True)
 
 
@@ -251,6 +272,9 @@ def _eq36_road():
 
 
 def _check_numeric_bound(st) -> Verdict:
+    if not all(math.isfinite(st[k]) for k in ("w_bar", "zr1", "zr2")):
+        return Verdict("undecided", f"non-finite input: w_bar = {st['w_bar']}, zr1_bar = "
+                       f"{st['zr1']}, zr2_bar = {st['zr2']} (did the passive run fail?)")
     b = tyre_load_bound(st["plant"], w_bar=st["w_bar"], zr1_bar=st["zr1"], zr2_bar=st["zr2"],
                         x0=st["x0"])
     pr = tyre_load_bound(st["plant"], w_bar=st["w_bar"], zr1_bar=st["zr1"], zr2_bar=st["zr2"],
