@@ -3,6 +3,8 @@
 
 Every invalid value is reported on one line naming the flag or parameter and
 the rule, with exit status 2, before anything is simulated or written.
+``ppfctl prove`` exits with 0 when every claim is decided and with
+``PROVE_UNDECIDED`` (4) when a claim's check could not decide it.
 """
 from __future__ import annotations
 

@@ -147,9 +147,12 @@ def _check_vartheta(vt) -> Verdict:
     vv = sp.Symbol("v", real=True)
     h2v = 1 / (2 * sp.sqrt(L1 ** 2 - vv ** 2)) + 1 / (2 * sp.sqrt(L2 ** 2 - vv ** 2))
     at0 = sp.simplify(h2v.subs(vv, 0) - vt)
-    slope = sp.simplify(sp.diff(h2v, vv) / vv)       # > 0: h2 grows with |v|
-    ok = at0 == 0 and bool(slope.subs({L1: 1, L2: 2, vv: sp.Rational(1, 2)}).is_positive) \
-        and sp.simplify(slope).is_positive is not False
+    slope = sp.simplify(sp.diff(h2v, vv) / vv)
+    # slope is a sum of positive powers of L_i^2 - v^2 > 0, so h2 grows with |v|; SymPy
+    # cannot use |v| < L1 itself, hence the check of each term's base
+    bases_positive = all(sp.simplify(term.as_base_exp()[0].subs(vv ** 2, 0)).is_positive
+                         for term in sp.Add.make_args(slope))
+    ok = at0 == 0 and bases_positive
     return Verdict("proved" if ok else "refuted",
                    f"h2(v) = {h2v}; h2(0) - vartheta = {at0}; h2'(v)/v = {slope} > 0, so "
                    "vartheta is the minimum of h2 over |v| < L1: the friction term is at "

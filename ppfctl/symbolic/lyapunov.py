@@ -190,10 +190,11 @@ def _sites_u2():
     xi3_remark4 = (x2 + k2 * sp.Symbol("epsilon2", real=True)) / rho3  # xi3 as Remark 4 writes it
     from_remark4 = sp.solve(sp.Eq(xi3_remark4, (x2 - u2s) / rho3), u2s)[0]
     from_eq28 = sp.solve(sp.Eq(theta * (u1s + u2s), theta * u1s - k2 * eps2), u2s)[0]
-    # eq. (53)-(54): beta u2^2 = beta (k2/theta)^2 eps2^2 and -2 beta x2 u2 -> 2 beta (k2/theta) x2 |eps2|
-    from_eq53 = -sp.sqrt((k2 / theta) ** 2 * eps2 ** 2).subs(sp.Abs(eps2), eps2)
+    # eq. (54) turns eq. (53)'s -2 beta x2 u2 into +2 beta (k2/theta) x2 eps2
+    beta = sp.Symbol("beta", positive=True)
+    from_eq54 = sp.solve(sp.Eq(-2 * beta * x2 * u2s, 2 * beta * (k2 / theta) * x2 * eps2), u2s)[0]
     return {"eq. (16)": U2_FORMS["eq16"], "eq. (28) algebra": from_eq28,
-            "eq. (52)-(54)": sp.simplify(from_eq53.subs(sp.sqrt(eps2 ** 2), eps2)),
+            "eq. (53)-(54)": from_eq54,
             "Remark 4 (xi3 = (x2 + k2 eps2)/rho3)": from_remark4,
             "sentence after eq. (28) (u2 = -k2 eps2)": U2_FORMS["remark4"]}
 

@@ -100,13 +100,20 @@ def _check_eq32(bounds) -> Verdict:
     inv = sp.solve(sp.Eq(EQ12, eps), xi)[0]       # xi as a function of eps, eq. (12)
     v1 = identity(xiL.subs(sp.Symbol("E"), eb), inv.subs(eps, -eb), "xi_L - xi(-epsbar)")
     v2 = identity(xiU.subs(sp.Symbol("E"), eb), inv.subs(eps, eb), "xi_U - xi(epsbar)")
-    ok = v1.status == v2.status == "proved"
+    # strictly inside the funnel for finite epsbar: the compact set of the tau_max argument
+    inside = [sp.simplify(xiL.subs(sp.Symbol("E"), eb) + dL),
+              sp.simplify(dU - xiU.subs(sp.Symbol("E"), eb))]
+    strict = all(bool(g.is_positive) for g in inside)
+    ok = v1.status == v2.status == "proved" and strict
     bad = v1 if v1.status != "proved" else v2
-    return Verdict("proved" if ok else bad.status,
+    return Verdict("proved" if ok else ("refuted" if bad.status == "proved" else bad.status),
                    f"inverting eq. (12) gives xi = {inv}; eq. (32)'s bounds are xi(-epsbar) "
                    f"and xi(+epsbar) ({v1.evidence}; {v2.evidence}); since xi(eps) is "
-                   "increasing, |eps| <= epsbar gives xi_L <= xi <= xi_U inside "
-                   "(-delta_L, delta_U). They are eq. (12)'s inverse, not eq. (11)'s.")
+                   f"increasing, |eps| <= epsbar gives xi_L <= xi <= xi_U, with xi_L + delta_L "
+                   f"= {inside[0]} and delta_U - xi_U = {inside[1]} "
+                   f"({'both > 0' if strict else 'not both > 0'}): a compact subset of "
+                   "(-delta_L, delta_U), as the tau_max = oo argument needs. They are "
+                   "eq. (12)'s inverse, not eq. (11)'s.")
 
 
 @claim("eq32", "eq. (32)", "|eps_i| <= epsbar_i gives xi_Li <= xi_i <= xi_Ui with "
