@@ -6,8 +6,6 @@ numeric), 4 (``ppfctl.cli.PROVE_UNDECIDED``) when any claim is undecided,
 """
 import json
 
-import pytest
-
 from ppfctl import cli
 from ppfctl.symbolic import CLAIMS, STATUSES
 from ppfctl.symbolic.core import Spec, Verdict

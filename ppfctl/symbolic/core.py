@@ -153,7 +153,8 @@ def identity(lhs, rhs, name: str = "difference") -> Verdict:
         if abs(val) > 1e-9:
             short = ", ".join(f"{k} = {v:g}" for k, v in list(point.items())[:6])
             shown = str(sp.factor(diff))
-            shown = shown if len(shown) <= 240 else f"a non-zero expression ({len(shown)} characters)"
+            if len(shown) > 240:
+                shown = f"a non-zero expression ({len(shown)} characters)"
             return Verdict("refuted", f"the {name} is {shown}, not 0 (e.g. "
                            f"{val.real:.4g} at {short})",
                            {"difference": str(diff), "counterexample": point})

@@ -224,10 +224,6 @@ def _eq51_feasible():
     return COND3
 
 
-r_, k_, Q_ = sp.symbols("r k Q", positive=True)
-eps_ = sp.Symbol("epsilon", real=True)
-
-
 def _check_eq52(total) -> Verdict:
     terms = [(sp.Symbol(f"r{i}", positive=True), sp.Symbol(f"k{i}", positive=True),
               sp.Symbol(f"Q{i}", positive=True), sp.Symbol(f"epsilon{i}", real=True))

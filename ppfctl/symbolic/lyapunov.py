@@ -87,7 +87,8 @@ def _check_eq25(st) -> Verdict:
     linear = sp.degree(sp.expand(gap.subs(eps1, sp.Symbol("E", positive=True))), q) <= 1
     Qp = sp.Symbol("Q", positive=True)
     nonneg = all(sp.simplify(e.subs(Q, Qp)).is_nonnegative for e in ends)
-    # Q1 is finite on the funnel: |xi2 rho2 - xi1 rho1_dot| <= dmax2 rho20 + dmax1 l1 (rho10 - rho1inf)
+    # Q1 is finite on the funnel:
+    # |xi2 rho2 - xi1 rho1_dot| <= dmax2 rho20 + dmax1 l1 (rho10 - rho1inf)
     from ..params import paper_scenario
     rows = []
     for name in ("random", "bump", "sine"):

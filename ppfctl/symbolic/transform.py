@@ -67,7 +67,8 @@ def _eq12_barrier():
     return EQ12
 
 
-@claim("eq24", "eq. (24), (27), (30)", "d eps/d xi = (delta_U + delta_L)/((delta_L + xi)(delta_U - xi))",
+@claim("eq24", "eq. (24), (27), (30)",
+       "d eps/d xi = (delta_U + delta_L)/((delta_L + xi)(delta_U - xi))",
        "ppfctl.ppf.transform_derivative implements it; r_i > 0 inside the funnel.",
        check=lambda p: identity(sp.diff(EQ12, xi), p, "derivative minus the printed form"),
        mutate=lambda p: p * 2)
