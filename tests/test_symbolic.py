@@ -32,7 +32,8 @@ EXPECTED = {
     "units_eq16": "proved", "units_eq28": "refuted", "units_u_dominates": "refuted",
     "units_eq31": "proved", "units_eq36": "refuted", "units_lemma1": "refuted",
     "units_eq6": "refuted", "units_A1": "refuted", "units_eq53": "refuted",
-    "units_eq38": "refuted", "units_eq54": "refuted",
+    "units_eq38": "refuted", "units_eq54": "refuted", "units_eq34": "refuted",
+    "units_eq50": "refuted",
 }
 
 

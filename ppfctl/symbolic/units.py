@@ -179,3 +179,21 @@ _units_claim(
     "None (the comparison argument of Sec. 3.4 only).",
     lambda: (V1d - lam1 * e1 ** 2, FAC, None),
     lambda st: (V1d - lam1, st[1], None))
+
+x4, s_time = _sym("x4 T")
+_units_claim(
+    "units_eq34", "eq. (34)", "x^T Q x with Q = I (and lambda_min(Q), lambda_max(P^2)) is "
+    "well defined for x = [x3, x4]",
+    "tyre_load_bound evaluates eq. (34) in SI numbers; the bound then depends on the unit "
+    "system (a valid bound would weight x4 by a time constant squared).",
+    lambda: (x3 ** 2 + x4 ** 2, {x3: m, x4: m / s}, None),
+    lambda st: (x3 ** 2 + x4 ** 2 * s_time ** 2, st[1] | {s_time: s}, None))
+
+g1, g2, s1, s2 = _sym("gamma1 gamma2 s1 s2")
+FLS = FAC | {g1: 1 / s, g2: 1 / s, s1: ONE, s2: 1 / s}
+_units_claim(
+    "units_eq50", "eq. (50)", "F = gamma1 s1^2 + gamma2 s2^2 - lambda1 e1^2 - lambda2 e2^2 "
+    "(eq. 50) adds like quantities",
+    "None (the comparison argument of Sec. 3.4 only).",
+    lambda: (g1 * s1 ** 2 + g2 * s2 ** 2 - lam1 * e1 ** 2 - lam2 * e2 ** 2, FLS, None),
+    lambda st: (g1 * s1 ** 2 + g2 * s2 ** 2 * s_time ** 2, st[1] | {s_time: s}, None))
