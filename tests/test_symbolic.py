@@ -148,3 +148,18 @@ def test_errata_page_lists_every_claim(claims):
         assert f"| {cid} |" in page
     row = [line for line in page.splitlines() if line.startswith("| eq37 |")][0]
     assert row.count(" | ") == 4  # the statement's |...| bars are escaped
+
+
+def test_committed_errata_page_and_readme_agree_with_the_output(claims):
+    """docs/errata.md is the generator's output; the README states the same counts."""
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    page = (root / "docs" / "errata.md").read_text()
+    assert page == errata_markdown(list(claims.values())), \
+        "regenerate with: ppfctl prove --errata docs/errata.md"
+    counts = summary_counts(list(claims.values()))
+    readme = " ".join((root / "README.md").read_text().split())
+    assert f"checks {len(claims)} claims" in readme
+    assert (f"{counts['proved']} proved, {counts['refuted']} refuted, {counts['numeric']} "
+            f"numeric, {counts['undecided']} undecided") in readme
