@@ -191,7 +191,7 @@ def _check_lemma1(st) -> Verdict:
        mutate=lambda st: {**st, "max_zu_ddot": lemma1_bound()["delta"] / 2})
 def _lemma1():
     r = passive_run()
-    return {"max_zu_ddot": float(np.max(np.abs(r["zu_ddot"]))),
+    return {"max_zu_ddot": float(np.max(np.abs(r.outputs["zu_ddot"]))),
             "source": "in the passive 50 s run at 100 km/h (seed 0)"}
 
 

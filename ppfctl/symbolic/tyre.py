@@ -301,8 +301,9 @@ def _check_numeric_bound(st) -> Verdict:
 def _eq33_35():
     r = passive_run()
     p = r.scenario.plant
+    y = r.outputs
     # w of eq. (33) with the road terms' correct sign (claim eq33)
-    w = (p.k_t * r["zr"] + p.c_t * r["zr_dot"] + r["F_d"] + r["F_s"] - r["u"]) / p.m_u
+    w = (p.k_t * y["zr"] + p.c_t * y["zr_dot"] + y["F_d"] + y["F_s"] - y["u"]) / p.m_u
     return {"plant": p, "w_bar": float(np.max(np.abs(w))),
-            "zr1": float(np.max(np.abs(r["zr"]))), "zr2": float(np.max(np.abs(r["zr_dot"]))),
-            "x0": (0.0, 0.0), "peak": float(np.max(np.abs(r["F_tyre"])))}
+            "zr1": float(np.max(np.abs(y["zr"]))), "zr2": float(np.max(np.abs(y["zr_dot"]))),
+            "x0": (0.0, 0.0), "peak": float(np.max(np.abs(y["F_tyre"])))}
