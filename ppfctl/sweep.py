@@ -7,6 +7,14 @@ a Dask cluster) and appends one CSV row per finished run to
 or ``kill -9``) started again with the same grid resumes: no run lost, none
 duplicated. ``DIR/sweep.json`` records the grid; a results folder from a
 different grid is refused before any run starts.
+
+Notes
+-----
+Testing hook: with the environment variable ``PPFCTL_SWEEP_HOLD_AFTER=N``
+(an integer >= 1) :func:`sweep` stops making progress once it has written N
+rows, and waits until it is killed. A test can then kill a sweep known to be
+mid-way, on a fast machine or a slow one. It is for tests only; leave it
+unset.
 """
 from __future__ import annotations
 
@@ -16,6 +24,7 @@ import itertools
 import json
 import math
 import os
+import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass, field
 from typing import Any, Callable, Sequence
@@ -318,6 +327,24 @@ def run_batch(specs: Sequence[dict], workers: int | None = None, scheduler: Any 
     return rows
 
 
+#: Environment variable of the testing hook (see the module's Notes).
+HOLD_AFTER_ENV = "PPFCTL_SWEEP_HOLD_AFTER"
+
+
+def _hold_after() -> int | None:
+    """N of the testing hook ``PPFCTL_SWEEP_HOLD_AFTER=N``, or None when unset."""
+    text = os.environ.get(HOLD_AFTER_ENV, "").strip()
+    if not text:
+        return None
+    try:
+        n = int(text)
+    except ValueError:
+        n = 0
+    if n < 1:
+        raise ValueError(f"{HOLD_AFTER_ENV} = {text!r} is invalid: must be an integer >= 1")
+    return n
+
+
 def _repair(path: str) -> None:
     """Drop a partial last line left by a killed writer."""
     with open(path, "rb+") as fh:
@@ -386,6 +413,7 @@ def sweep(grid: SweepGrid, out_dir: str | os.PathLike, *, workers: int | None = 
     >>> [round(r["rms_acc"], 3) for r in rows]
     [0.118, 0.264]
     """
+    hold_after = _hold_after()
     out_dir = os.fspath(out_dir)
     if os.path.exists(out_dir) and not os.path.isdir(out_dir):
         raise ValueError(f"out = {out_dir!r} is invalid: it exists and is not a folder")
@@ -434,7 +462,10 @@ def sweep(grid: SweepGrid, out_dir: str | os.PathLike, *, workers: int | None = 
             writer.writeheader()
             fh.flush()
 
+        written = 0
+
         def write(row):
+            nonlocal written
             # one whole line per run, on disk before the next is counted
             buf = io.StringIO()
             csv.DictWriter(buf, fieldnames=columns).writerow(row)
@@ -443,6 +474,10 @@ def sweep(grid: SweepGrid, out_dir: str | os.PathLike, *, workers: int | None = 
             os.fsync(fh.fileno())
             if bar is not None:
                 bar.update(1)
+            written += 1
+            if written == hold_after:  # the testing hook: wait to be killed
+                while True:
+                    time.sleep(60)
 
         try:
             run_batch(pending, workers=workers, scheduler=scheduler, on_result=write)

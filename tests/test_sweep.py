@@ -1,16 +1,18 @@
 """Sweeps: ranges, grid validation, resume after interruption, Dask."""
 import csv
 import os
+import re
 import signal
-import shutil
 import subprocess
+import sys
 import time
 
 import pytest
 
 import ppfctl
 from ppfctl.cli import main
-from ppfctl.sweep import SweepGrid, parse_range, read_results, run_batch
+from ppfctl.sweep import (HOLD_AFTER_ENV, SweepGrid, parse_range, read_results,
+                          run_batch)
 
 SMALL = dict(controllers=("passive",), speeds_kmh=(20.0, 100.0), seeds=(0, 1),
              params=(("plant.m_s", (220.0, 260.0)),), duration=0.5)
@@ -140,32 +142,55 @@ def test_cli_sweep_and_bad_input(tmp_path, capsys):
         assert not target.exists()
 
 
-def test_kill_minus_9_then_resume(tmp_path):
+@pytest.mark.parametrize("workers", [1, 2])
+def test_kill_minus_9_then_resume(tmp_path, workers):
     """A sweep killed with SIGKILL mid-way and started again with the same
-    command loses no run and duplicates none."""
-    exe = shutil.which("ppfctl")
-    assert exe
+    command loses no run and duplicates none.
+
+    The sweep's testing hook holds the first process after HELD rows, so the
+    kill lands mid-way however fast the machine is."""
+    n_runs, held = 12, 5
     out = tmp_path / "k"
-    cmd = [exe, "sweep", "--seeds", "0:23", "--speeds", "100", "--duration", "3",
-           "--workers", "1", "--no-progress", "--out", str(out)]
-    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                            start_new_session=True)
+    cmd = [sys.executable, "-m", "ppfctl.cli", "sweep", "--seeds", f"0:{n_runs - 1}",
+           "--speeds", "100", "--duration", "0.5", "--workers", str(workers),
+           "--no-progress", "--out", str(out)]
+    err = tmp_path / "stderr.txt"
+    with open(err, "w") as fh:
+        proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=fh,
+                                start_new_session=True,
+                                env=os.environ | {HOLD_AFTER_ENV: str(held)})
     res = out / "results.csv"
-    deadline = time.time() + 120
-    while time.time() < deadline:
-        if res.exists() and res.read_text().count("\n") >= 6:
-            break
-        time.sleep(0.05)
-    os.killpg(proc.pid, signal.SIGKILL)
-    proc.wait()
-    killed_with = len(read_results(out))
-    assert 0 < killed_with < 24
-    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, timeout=300)
-    rows = read_results(out)
-    ids = [r["run_id"] for r in rows]
-    assert sorted(ids) == list(range(24))
+    # a guard against a hung sweep, not a timing assertion
+    give_up = time.monotonic() + 600
+    try:
+        # the hook makes HELD rows the most the first process ever writes
+        while not (res.exists() and res.read_text().count("\n") == 1 + held):
+            assert proc.poll() is None, f"the sweep ended unheld: {err.read_text()}"
+            assert time.monotonic() < give_up, f"not {held} rows in 10 minutes"
+            time.sleep(0.05)
+        assert proc.poll() is None
+    finally:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+    before = res.read_text()
+    ids = [r["run_id"] for r in read_results(out)]
+    assert len(set(ids)) == len(ids) == held
+    env = {k: v for k, v in os.environ.items() if k != HOLD_AFTER_ENV}
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, env=env)
+    after = res.read_text()
+    assert after.startswith(before)          # the finished rows are kept as they were
+    assert sorted(r["run_id"] for r in read_results(out)) == list(range(n_runs))
     with open(res) as fh:
-        assert sum(1 for _ in csv.reader(fh)) == 25
+        assert sum(1 for _ in csv.reader(fh)) == 1 + n_runs
+
+
+@pytest.mark.parametrize("value", ["0", "-2", "two"])
+def test_hold_hook_rejects_bad_values(tmp_path, monkeypatch, value):
+    monkeypatch.setenv(HOLD_AFTER_ENV, value)
+    with pytest.raises(ValueError, match=re.escape(
+            f"{HOLD_AFTER_ENV} = {value!r} is invalid: must be an integer >= 1")):
+        ppfctl.sweep(SweepGrid(**SMALL), tmp_path / "x", workers=1, progress=False)
+    assert not (tmp_path / "x").exists()
 
 
 def test_dask_local_cluster(tmp_path):
