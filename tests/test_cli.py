@@ -74,60 +74,87 @@ def _run_json(capsys, argv):
 
 
 # --------------------------------------------------------------------------
-# Bad input: non-zero exit, one stderr line naming the culprit, nothing written
+# Bad input: exit 2, one stderr line naming the culprit and the rule, nothing written
 # --------------------------------------------------------------------------
+POSITIVE = "is invalid: must be a finite number > 0"
 BAD_SIMULATE = [
-    # (extra argv, names that must appear in the error line, pre-existing --out)
-    pytest.param(["--speed", "abc"], ["--speed"], None, id="speed-abc"),
-    pytest.param(["--speed", "-5"], ["--speed"], None, id="speed-negative"),
-    pytest.param(["--speed", "nan"], ["--speed"], None, id="speed-nan"),
-    pytest.param(["--speed", "inf"], ["--speed"], None, id="speed-inf"),
-    pytest.param(["--duration", "0"], ["--duration"], None, id="duration-0"),
-    pytest.param(["--duration", "-1"], ["--duration"], None, id="duration-negative"),
-    pytest.param(["--seed", "-1"], ["--seed"], None, id="seed-negative"),
-    pytest.param(["--seed", "1.5"], ["--seed"], None, id="seed-float"),
-    pytest.param(["--x0", "1,2"], ["--x0"], None, id="x0-short"),
-    pytest.param(["--x0", "a,b,c,d"], ["--x0"], None, id="x0-text"),
-    pytest.param(["--x0", "nan,0,0,0"], ["--x0"], None, id="x0-nan"),
-    pytest.param(["--set", "foo"], ["--set", "foo"], None, id="set-no-equals"),
-    pytest.param(["--set", "plant.foo=1"], ["plant.foo"], None, id="set-unknown-key"),
-    pytest.param(["--set", "plant.m_s=-1"], ["plant.m_s"], None, id="set-m_s-negative"),
-    pytest.param(["--set", "plant.m_s=abc"], ["plant.m_s"], None, id="set-m_s-text"),
-    pytest.param(["--set", "controller.u2_form=xyz"], ["controller.u2_form"], None,
-                 id="set-u2_form-choice"),
-    pytest.param(["--set", "controller.ppf1.rho0=0.00001"],
-                 ["controller.ppf1.rho0", "rho_inf"], None, id="set-rho0-below-rho_inf"),
-    pytest.param(["--set", "road.n_z=-1"], ["road.n_z"], None, id="set-n_z-negative"),
-    pytest.param(["--controller", "xyz"], ["--controller"], None, id="controller-choice"),
-    pytest.param(["--road", "xyz"], ["--road"], None, id="road-choice"),
-    pytest.param(["--engine", "xyz"], ["--engine"], None, id="engine-choice"),
-    pytest.param(["--method", "xyz"], ["--method"], None, id="method-choice"),
-    pytest.param(["--rtol", "0"], ["--rtol"], None, id="rtol-0"),
-    pytest.param(["--atol", "-1"], ["--atol"], None, id="atol-negative"),
-    pytest.param(["--output-dt", "0"], ["--output-dt"], None, id="output-dt-0"),
-    pytest.param(["--road", "file"], ["--road-file"], None, id="road-file-missing-flag"),
-    pytest.param(["--road", "file", "--road-file", "{missing}"], ["{missing}"], None,
-                 id="road-file-not-found"),
+    # (extra argv, the value as the error line names it, the rule it states,
+    #  pre-existing --out)
+    pytest.param(["--speed", "abc"], ["--speed = 'abc'"], "is invalid: must be a number",
+                 None, id="speed-abc"),
+    pytest.param(["--speed", "-5"], ["--speed = '-5'"], POSITIVE, None, id="speed-negative"),
+    pytest.param(["--speed", "nan"], ["--speed = 'nan'"], POSITIVE, None, id="speed-nan"),
+    pytest.param(["--speed", "inf"], ["--speed = 'inf'"], POSITIVE, None, id="speed-inf"),
+    pytest.param(["--duration", "0"], ["--duration = '0'"], POSITIVE, None, id="duration-0"),
+    pytest.param(["--duration", "-1"], ["--duration = '-1'"], POSITIVE, None,
+                 id="duration-negative"),
+    pytest.param(["--seed", "-1"], ["--seed = '-1'"], "is invalid: must be an integer >= 0",
+                 None, id="seed-negative"),
+    pytest.param(["--seed", "1.5"], ["--seed = '1.5'"], "is invalid: must be an integer >= 0",
+                 None, id="seed-float"),
+    pytest.param(["--x0", "1,2"], ["--x0 = '1,2'"],
+                 "is invalid: must be four finite numbers x1,x2,x3,x4", None, id="x0-short"),
+    pytest.param(["--x0", "a,b,c,d"], ["--x0 = 'a,b,c,d'"],
+                 "is invalid: must be four finite numbers x1,x2,x3,x4", None, id="x0-text"),
+    pytest.param(["--x0", "nan,0,0,0"], ["--x0 = 'nan,0,0,0'"],
+                 "is invalid: must be four finite numbers x1,x2,x3,x4", None, id="x0-nan"),
+    pytest.param(["--set", "foo"], ["--set = 'foo'"], "is invalid: must be KEY=VALUE", None,
+                 id="set-no-equals"),
+    pytest.param(["--set", "plant.foo=1"], ["'plant.foo'"],
+                 "unknown parameter 'plant.foo'; valid keys: plant.m_s, ", None,
+                 id="set-unknown-key"),
+    pytest.param(["--set", "plant.m_s=-1"], ["plant.m_s = -1.0"], "is invalid: must be > 0",
+                 None, id="set-m_s-negative"),
+    pytest.param(["--set", "plant.m_s=abc"], ["plant.m_s = 'abc'"],
+                 "is invalid: must be of type float", None, id="set-m_s-text"),
+    pytest.param(["--set", "controller.u2_form=xyz"], ["controller.u2_form = 'xyz'"],
+                 "is invalid: must be one of 'eq16', 'remark4'", None, id="set-u2_form-choice"),
+    pytest.param(["--set", "controller.ppf1.rho0=0.00001"], ["controller.ppf1.rho0 = 1e-05"],
+                 "is invalid: must be >= rho_inf = 0.0001", None, id="set-rho0-below-rho_inf"),
+    pytest.param(["--set", "road.n_z=-1"], ["road.n_z = -1.0"], "is invalid: must be >= 0",
+                 None, id="set-n_z-negative"),
+    pytest.param(["--controller", "xyz"], ["--controller"],
+                 "invalid choice: 'xyz' (choose from 'passive', ", None, id="controller-choice"),
+    pytest.param(["--road", "xyz"], ["--road"], "invalid choice: 'xyz' (choose from 'random', ",
+                 None, id="road-choice"),
+    pytest.param(["--engine", "xyz"], ["--engine"],
+                 "invalid choice: 'xyz' (choose from 'default', ", None, id="engine-choice"),
+    pytest.param(["--method", "xyz"], ["--method"],
+                 "invalid choice: 'xyz' (choose from 'auto', ", None, id="method-choice"),
+    pytest.param(["--rtol", "0"], ["--rtol = '0'"], POSITIVE, None, id="rtol-0"),
+    pytest.param(["--atol", "-1"], ["--atol = '-1'"], POSITIVE, None, id="atol-negative"),
+    pytest.param(["--output-dt", "0"], ["--output-dt = '0'"], POSITIVE, None,
+                 id="output-dt-0"),
+    pytest.param(["--road", "file"], ["--road file"], "needs --road-file CSV", None,
+                 id="road-file-missing-flag"),
+    pytest.param(["--road", "file", "--road-file", "{missing}"], ["'{missing}'"],
+                 "cannot be read: No such file or directory", None, id="road-file-not-found"),
     pytest.param(["--road", "file", "--road-file", "{unsorted}"],
-                 ["{unsorted}", "increasing"], None, id="road-file-unsorted"),
-    pytest.param(["--road", "file", "--road-file", "{nan}"], ["{nan}", "zr"], None,
+                 ["'{unsorted}'", "road.t = 't[2] = 0.1 after 0.2'"],
+                 "is invalid: must be strictly increasing", None, id="road-file-unsorted"),
+    pytest.param(["--road", "file", "--road-file", "{nan}"],
+                 ["'{nan}'", "road.zr = 'nan at row 1'"], "is invalid: must be finite", None,
                  id="road-file-nan"),
-    pytest.param(["--road", "file", "--road-file", "{onerow}"], ["{onerow}", "rows"],
-                 None, id="road-file-one-row"),
-    pytest.param(["--road-file", "x.csv", "--road", "random"], ["--road-file"], None,
+    pytest.param(["--road", "file", "--road-file", "{onerow}"],
+                 ["'{onerow}'", "road.t = '1 rows'"], "is invalid: must be >= 2 rows", None,
+                 id="road-file-one-row"),
+    pytest.param(["--road-file", "x.csv", "--road", "random"], ["--road-file"],
+                 "is only used with --road file, not --road random", None,
                  id="road-file-with-random"),
-    pytest.param(["--seed", "3", "--road", "bump"], ["--seed"], None,
-                 id="seed-with-bump"),
-    pytest.param(["--duration", "0.1"], ["--out"], "file", id="out-is-a-file"),
-    pytest.param(["--method", "rk4", "--duration", "0.1"], ["--method", "rk4", "--step"],
-                 None, id="method-rk4-no-step"),
-    pytest.param(["--step", "0"], ["--step"], None, id="step-0"),
+    pytest.param(["--seed", "3", "--road", "bump"], ["--seed"],
+                 "is only used with --road random, not --road bump", None, id="seed-with-bump"),
+    pytest.param(["--duration", "0.1"], ["--out = '{tmp}"],
+                 "is invalid: it exists and is not a folder", "file", id="out-is-a-file"),
+    pytest.param(["--method", "rk4", "--duration", "0.1"], ["--method rk4"],
+                 "needs --step S (a fixed step size)", None, id="method-rk4-no-step"),
+    pytest.param(["--step", "0"], ["--step = '0'"], POSITIVE, None, id="step-0"),
 ]
 
 
-@pytest.mark.parametrize("extra, names, out_pre", BAD_SIMULATE)
-def test_simulate_bad_input(capsys, tmp_path, monkeypatch, extra, names, out_pre):
-    """An invalid simulate value: exit != 0, one named error line, no output."""
+@pytest.mark.parametrize("extra, names, rule, out_pre", BAD_SIMULATE)
+def test_simulate_bad_input(capsys, tmp_path, monkeypatch, extra, names, rule, out_pre):
+    """An invalid simulate value: exit 2, one error line naming the value and
+    the rule, no output."""
     monkeypatch.chdir(tmp_path)
     files = _bad_road_files(tmp_path)
     out = tmp_path / "out"
@@ -136,8 +163,8 @@ def test_simulate_bad_input(capsys, tmp_path, monkeypatch, extra, names, out_pre
     before = _listing(tmp_path)
     argv = ["simulate"] + [a.format(**files) for a in extra] + ["--out", str(out)]
     rc, stdout, stderr = _run(capsys, argv)
-    assert rc != 0
-    _assert_one_line_error(stderr, [n.format(**files) for n in names])
+    assert rc == 2
+    _assert_one_line_error(stderr, [n.format(tmp=tmp_path, **files) for n in names] + [rule])
     assert stdout == ""
     if out_pre == "file":
         assert out.is_file()
@@ -147,29 +174,22 @@ def test_simulate_bad_input(capsys, tmp_path, monkeypatch, extra, names, out_pre
     assert _listing(tmp_path) == before
 
 
-def test_simulate_rk4_without_step_message(capsys, tmp_path, monkeypatch):
-    """--method rk4 without --step is refused, naming the missing flag."""
-    monkeypatch.chdir(tmp_path)
-    rc, stdout, stderr = _run(capsys, ["simulate", "--method", "rk4",
-                                       "--duration", "0.1"])
-    assert rc != 0
-    _assert_one_line_error(stderr, ["--method", "rk4", "--step"])
-    assert stdout == ""
-    assert _listing(tmp_path) == []
-
-
-@pytest.mark.parametrize("extra, names", [
-    pytest.param(["table9"], ["table9"], id="unknown-target"),
-    pytest.param(["table3", "--seeds", "0"], ["--seeds"], id="seeds-0"),
-    pytest.param(["table3", "--duration", "-1"], ["--duration"], id="duration-negative"),
+@pytest.mark.parametrize("extra, names, rule", [
+    pytest.param(["table9"], ["target 'table9'"], "is invalid: must be one of table3, ",
+                 id="unknown-target"),
+    pytest.param(["table3", "--seeds", "0"], ["--seeds = 0"], "is invalid: must be >= 1",
+                 id="seeds-0"),
+    pytest.param(["table3", "--duration", "-1"], ["--duration = '-1'"], POSITIVE,
+                 id="duration-negative"),
 ])
-def test_reproduce_bad_input(capsys, tmp_path, monkeypatch, extra, names):
-    """An invalid reproduce value: exit != 0, one named error line, no output."""
+def test_reproduce_bad_input(capsys, tmp_path, monkeypatch, extra, names, rule):
+    """An invalid reproduce value: exit 2, one error line naming the value and
+    the rule, no output."""
     monkeypatch.chdir(tmp_path)
     out = tmp_path / "out"
     rc, stdout, stderr = _run(capsys, ["reproduce"] + extra + ["--out", str(out)])
-    assert rc != 0
-    _assert_one_line_error(stderr, names)
+    assert rc == 2
+    _assert_one_line_error(stderr, names + [rule])
     assert stdout == ""
     assert not out.exists()
     assert _listing(tmp_path) == []
@@ -281,7 +301,8 @@ def test_reproduce_table3_json(capsys, tmp_path):
             assert key in row, key
         assert row["ours"] > 0
         assert row["status"] in ("match", "explained", "unexplained")
-        assert row["status"] == "match" or row["reason"] or row["status"] == "unexplained"
+        if row["status"] == "explained":
+            assert row["reason"], row
     assert len({row["speed_kmh"] for row in rows}) == 4
     report = out / "report.md"
     assert report.is_file()

@@ -2,6 +2,7 @@
 import csv
 import doctest
 import math
+import re
 
 import numpy as np
 import pytest
@@ -110,7 +111,8 @@ def test_digital_wk_low_rate():
 
 @pytest.mark.parametrize("fs", [0.0, -1.0, math.nan, math.inf, "1000"])
 def test_wk_sos_rejects_bad_rate(fs):
-    with pytest.raises(ValueError, match="fs"):
+    with pytest.raises(ValueError, match=re.escape(
+            f"fs = {fs!r} is invalid: must be a finite number > 0")):
         wk_sos(fs)
 
 
@@ -168,28 +170,32 @@ def test_comfort_class(a_w, reaction):
 
 @pytest.mark.parametrize("a_w", [-0.1, math.nan, math.inf, None, "0.2", True])
 def test_comfort_class_rejects(a_w):
-    with pytest.raises(ValueError, match="a_w"):
+    with pytest.raises(ValueError, match=re.escape(
+            f"a_w = {a_w!r} is invalid: must be a finite number >= 0")):
         comfort_class(a_w)
 
 
 T5 = np.arange(5) * 0.01
 BAD_SIGNALS = [
-    (np.zeros(4), T5, "shape"),
-    (np.zeros((5, 1)), T5, "shape"),
-    (np.zeros(1), T5[:1], "too short"),
-    (np.array([0, 1, np.nan, 0, 0]), T5, r"a\[2\] = nan"),
-    (np.zeros(5), np.array([0, 0.01, np.inf, 0.03, 0.04]), r"t\[2\] = inf"),
-    (np.zeros(5), np.array([0, 0.01, 0.01, 0.03, 0.04]), "strictly increasing"),
-    (np.zeros(5), np.array([0, 0.01, 0.025, 0.03, 0.04]), "uniform"),
+    (np.zeros(4), T5, "a shape (4,) is invalid: must be 1-D and equal t's (5,)"),
+    (np.zeros((5, 1)), T5, "a shape (5, 1) is invalid: must be 1-D and equal t's (5,)"),
+    (np.zeros(1), T5[:1], "t has 1 sample(s): too short, needs >= 2"),
+    (np.array([0, 1, np.nan, 0, 0]), T5, "a[2] = nan is invalid: must be finite"),
+    (np.zeros(5), np.array([0, 0.01, np.inf, 0.03, 0.04]),
+     "t[2] = inf is invalid: must be finite"),
+    (np.zeros(5), np.array([0, 0.01, 0.01, 0.03, 0.04]),
+     "t[2] = 0.01 is invalid: t must be strictly increasing (t[1] = 0.01)"),
+    (np.zeros(5), np.array([0, 0.01, 0.025, 0.03, 0.04]),
+     "t is invalid: the sampling must be uniform"),
 ]
 
 
 @pytest.mark.parametrize("func", [weighted_acceleration, weighted_rms, vdv, crest_factor,
                                   acceleration_psd])
-@pytest.mark.parametrize("a, t, match", BAD_SIGNALS)
-def test_signal_validation(func, a, t, match):
+@pytest.mark.parametrize("a, t, message", BAD_SIGNALS)
+def test_signal_validation(func, a, t, message):
     """Every public function names the offending value and the rule."""
-    with pytest.raises(ValueError, match=match):
+    with pytest.raises(ValueError, match=re.escape(message)):
         func(a, t)
 
 
@@ -211,9 +217,11 @@ def test_psd_parseval_and_weighting():
 
 def test_psd_segment_validation():
     a, t = _sine(4.0, duration=1.0)
-    with pytest.raises(ValueError, match="segment_s"):
+    with pytest.raises(ValueError, match=re.escape(
+            "segment_s = 0.0 is invalid: must be a finite number > 0")):
         acceleration_psd(a, t, segment_s=0.0)
-    with pytest.raises(ValueError, match="segment_s.*2 samples"):
+    with pytest.raises(ValueError, match=re.escape(
+            "segment_s = 0.0001 is invalid: a segment must hold >= 2 samples")):
         acceleration_psd(a, t, segment_s=1e-4)
     f, _ = acceleration_psd(a, t, segment_s=100.0)  # the whole record, one segment
     assert f[1] == pytest.approx(1 / (t.size * 1e-3), rel=1e-3)
@@ -247,9 +255,11 @@ def test_transmissibility_from_arrays_and_errors():
     est = transmissibility((x, -2.0 * x, t), segment_s=2.0)
     np.testing.assert_allclose(est.H, -2.0, rtol=1e-9)
     assert est.f[0] > 0
-    with pytest.raises(ValueError, match="2 items"):
+    with pytest.raises(ValueError, match=re.escape(
+            "data has 2 items: must be a SimulationResult or (x, y, t)")):
         transmissibility((x, t))
-    with pytest.raises(ValueError, match="x1"):
+    with pytest.raises(ValueError, match=re.escape(
+            "x1 shape (19999,) is invalid: must be 1-D and equal t's (20000,)")):
         transmissibility((x, x[:-1], t), output_label="x1")
 
 
@@ -287,7 +297,8 @@ def test_linear_reference():
 
 
 def test_linear_models_reject_bad_scenario():
-    with pytest.raises(TypeError, match="scenario"):
+    with pytest.raises(TypeError, match=re.escape(
+            "scenario = 42 is invalid: must be a Scenario or a name")):
         linear_quarter_car(42)
 
 
@@ -358,7 +369,8 @@ def test_comfort_figures(tmp_path, passive30):
 
 
 def test_figures_reject_mismatched_labels(passive30):
-    with pytest.raises(ValueError, match="labels"):
+    with pytest.raises(ValueError, match=re.escape(
+            "labels has 2 entries: must match the 1 results")):
         plotting.plot_psd([passive30], ["a", "b"], "unused.png")
 
 

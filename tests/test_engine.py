@@ -1,4 +1,6 @@
 """The two engines, convergence of the default engine, and funnel breaches."""
+import re
+
 import numpy as np
 import pytest
 
@@ -88,7 +90,14 @@ def test_breach_stops_and_names_signal():
     assert r.t_end <= r.funnel_breach["time"]
     assert np.all(np.isfinite(r.outputs))
     assert "xi3" in r.message and "breach" in r.message
-    assert r.worst_funnel_ratio < 1.0 + 1e-9 or r.worst_funnel_ratio >= 1.0
+    # a stop is a breach only with a funnel at (or within 0.1 % of) its wall,
+    # and no recorded sample is nearer its wall than the reported worst
+    f3 = r.scenario.controller.ppf3
+    xi3 = r["xi3"]
+    recorded = np.max(np.where(xi3 >= 0, xi3 / f3.delta_U, -xi3 / f3.delta_L))
+    assert np.isfinite(r.worst_funnel_ratio)
+    assert r.worst_funnel_ratio >= 0.999
+    assert recorded <= r.worst_funnel_ratio
 
 
 def test_breach_clip_continues_and_flags():
@@ -122,30 +131,33 @@ def test_same_seed_same_numbers():
     assert a.metrics["rms_acc"] != c.metrics["rms_acc"]
 
 
-@pytest.mark.parametrize("kwargs, match", [
-    (dict(controller="xyz"), "controller"),
-    (dict(engine="xyz"), "engine"),
-    (dict(method="xyz"), "method"),
-    (dict(rtol=0.0), "rtol"),
-    (dict(atol=float("nan")), "atol"),
-    (dict(output_dt=-1.0), "output_dt"),
-    (dict(method="rk4"), "h"),
-    (dict(h_max=0.0), "h_max"),
-    (dict(max_steps=0), "max_steps"),
-    (dict(duration=-1.0), "duration"),
-    (dict(x0=(1, 2)), "x0"),
-    (dict(overrides={"plant.nope": 1}), "plant.nope"),
+@pytest.mark.parametrize("kwargs, message", [
+    (dict(controller="xyz"), "controller = 'xyz' is invalid: must be one of 'passive'"),
+    (dict(engine="xyz"), "engine = 'xyz' is invalid: must be one of 'default', 'control'"),
+    (dict(method="xyz"), "method = 'xyz' is invalid: must be one of 'auto'"),
+    (dict(rtol=0.0), "rtol = 0.0 is invalid: must be a finite number > 0"),
+    (dict(atol=float("nan")), "atol = nan is invalid: must be a finite number > 0"),
+    (dict(output_dt=-1.0), "output_dt = -1.0 is invalid: must be a finite number > 0"),
+    (dict(method="rk4"),
+     "h = None is invalid for method = 'rk4': a fixed-step method needs a step size"),
+    (dict(h_max=0.0), "h_max = 0.0 is invalid: must be a finite number > 0"),
+    (dict(max_steps=0), "max_steps = 0 is invalid: must be an integer > 0"),
+    (dict(duration=-1.0), "duration = -1.0 is invalid: must be a finite number > 0"),
+    (dict(x0=(1, 2)), "x0 = (1, 2) is invalid: must be 4 numbers"),
+    (dict(overrides={"plant.nope": 1}), "unknown parameter 'plant.nope'; valid keys: "),
 ])
-def test_simulate_rejects_bad_input(kwargs, match):
-    """simulate() validates at the boundary with a message naming the value."""
+def test_simulate_rejects_bad_input(kwargs, message):
+    """simulate() validates at the boundary with a message naming the value
+    and the rule."""
     kwargs = dict(kwargs)
     controller = kwargs.pop("controller", "passive")
-    with pytest.raises(ValueError, match=match):
+    with pytest.raises(ValueError, match=re.escape(message)):
         ppfctl.simulate("random", controller, **kwargs)
 
 
 def test_seed_on_deterministic_road_rejected():
-    with pytest.raises(ValueError, match="seed"):
+    with pytest.raises(ValueError, match=re.escape(
+            "seed = 3 is invalid: only a random road takes a seed (road is 'bump')")):
         ppfctl.simulate("bump", "passive", seed=3)
 
 
@@ -215,5 +227,6 @@ def test_engines_agree_with_the_road_driving_the_reference(road, controller):
 def test_road_driven_reference_rejects_a_file_road():
     import dataclasses
     scn = _file_scenario()
-    with pytest.raises(ValueError, match="reference.base"):
+    with pytest.raises(ValueError, match=re.escape(
+            "reference.base = 'road' is invalid: must be 'unsprung' with a file road")):
         dataclasses.replace(scn, reference=dataclasses.replace(scn.reference, base="road"))

@@ -1,4 +1,6 @@
 """The passive columns of Tables 3 and 5 are reproduced (NOTES 1-3)."""
+import math
+
 import numpy as np
 import pytest
 
@@ -41,11 +43,13 @@ def test_readings_grid_smoke():
     """Every reading runs (short horizon) and reports its outcome per speed."""
     from ppfctl.experiments import READINGS, readings_table
     rows = readings_table(READINGS[:2], duration=0.3)
-    assert len(rows) == 8
+    assert [r["reading"] for r in rows] == [READINGS[0][0]] * 4 + [READINGS[1][0]] * 4
     for r in rows:
         assert r["status"] in ("match", "explained", "unexplained")
-        assert r["max_real_eig"] == r["max_real_eig"]
+        # the linearised loop's eigenvalues were computed: a finite number, not NaN
+        assert math.isfinite(r["max_real_eig"]) and math.isfinite(r["mode_hz"]), r
     base = [r for r in rows if r["reading"] == "baseline"]
+    assert len(base) == 4
     assert all(r["max_real_eig"] > 0 for r in base)  # the unstable wheel-hop mode
 
 

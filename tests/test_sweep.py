@@ -30,37 +30,40 @@ def test_parse_range(text, integer, expected):
     assert parse_range(text, "x", integer=integer) == expected
 
 
-@pytest.mark.parametrize("text, integer, match", [
-    ("3:1", False, "empty"),
-    ("1:2:0", False, "step"),
-    ("a:b", False, "start:stop"),
-    ("1:2:3:4", False, "start:stop"),
+@pytest.mark.parametrize("text, integer, rule", [
+    ("3:1", False, "empty range (stop < start)"),
+    ("1:2:0", False, "the step must be > 0"),
+    ("a:b", False, "must be start:stop[:step] or a comma-separated list of numbers"),
+    ("1:2:3:4", False, "must be start:stop[:step] or a comma-separated list of numbers"),
     ("", False, "no values"),
-    ("1.5", True, "integers"),
-    ("nan", False, "finite"),
+    ("1.5", True, "must be start:stop[:step] or a comma-separated list of integers"),
+    ("nan", False, "values must be finite"),
 ])
-def test_parse_range_rejects(text, integer, match):
-    with pytest.raises(ValueError, match=match):
+def test_parse_range_rejects(text, integer, rule):
+    with pytest.raises(ValueError, match=re.escape(f"--seeds = {text!r} is invalid: {rule}")):
         parse_range(text, "--seeds", integer=integer)
 
 
-@pytest.mark.parametrize("kwargs, match", [
-    (dict(controllers=()), "empty"),
-    (dict(speeds_kmh=()), "empty"),
-    (dict(controllers=("pid",)), "controller"),
-    (dict(speeds_kmh=(-5.0,)), "speed"),
-    (dict(seeds=(-1,)), "seed"),
-    (dict(params=(("plant.nope", (1.0,)),)), "plant.nope"),
-    (dict(params=(("plant.m_s", (240.0, -1.0)),)), "plant.m_s"),
-    (dict(params=(("plant.m_s", ()),)), "no values"),
-    (dict(params=(("road.seed", (1.0,)),)), "--seeds"),
-    (dict(params=(("plant.m_s", (1.0,)), ("plant.m_s", (2.0,)))), "twice"),
-    (dict(scenario="bump", seeds=(0, 1)), "deterministic"),
-    (dict(duration=0.0), "duration"),
+@pytest.mark.parametrize("kwargs, message", [
+    (dict(controllers=()), "controllers is empty: the grid has no runs"),
+    (dict(speeds_kmh=()), "speeds_kmh is empty: the grid has no runs"),
+    (dict(controllers=("pid",)), "controller = 'pid' is invalid: must be one of passive, "),
+    (dict(speeds_kmh=(-5.0,)), "speed = -5.0 is invalid: must be > 0"),
+    (dict(seeds=(-1,)), "seed = -1 is invalid: must be an integer >= 0"),
+    (dict(params=(("plant.nope", (1.0,)),)), "unknown parameter 'plant.nope'; valid keys: "),
+    (dict(params=(("plant.m_s", (240.0, -1.0)),)), "plant.m_s = -1.0 is invalid: must be > 0"),
+    (dict(params=(("plant.m_s", ()),)), "--param plant.m_s has no values: the grid has no runs"),
+    (dict(params=(("road.seed", (1.0,)),)),
+     "--param road.seed is invalid: sweep it with --speeds, --seeds or --duration"),
+    (dict(params=(("plant.m_s", (1.0,)), ("plant.m_s", (2.0,)))),
+     "params = ['plant.m_s', 'plant.m_s'] is invalid: a key is swept twice"),
+    (dict(scenario="bump", seeds=(0, 1)),
+     "seeds = (0, 1) is invalid: the 'bump' road is deterministic"),
+    (dict(duration=0.0), "duration = 0.0 is invalid: must be > 0"),
 ])
-def test_grid_rejects_bad_input(kwargs, match):
-    """Bad grids fail at construction, before any run."""
-    with pytest.raises(ValueError, match=match):
+def test_grid_rejects_bad_input(kwargs, message):
+    """Bad grids fail at construction, before any run, naming the value and the rule."""
+    with pytest.raises(ValueError, match=re.escape(message)):
         SweepGrid(**kwargs)
 
 
@@ -130,15 +133,22 @@ def test_cli_sweep_and_bad_input(tmp_path, capsys):
             "--out", str(out)]
     assert main(argv) == 0
     assert "8 of 8 runs" in capsys.readouterr().out
-    for bad, name in [(["--param", "plant.m_s"], "--param"),
-                      (["--param", "plant.x=1:2"], "plant.x"),
-                      (["--speeds", "1:0"], "--speeds"),
-                      (["--controller", "pid"], "--controller"),
-                      (["--workers", "0"], "--workers")]:
-        target = tmp_path / ("bad" + name.strip("-").replace(".", "_"))
+    for bad, message in [
+            (["--param", "plant.m_s"], "--param = 'plant.m_s' is invalid: must be KEY=RANGE"),
+            (["--param", "plant.x=1:2"], "unknown parameter 'plant.x'; valid keys: "),
+            (["--param", "plant.m_s=-1,2"], "plant.m_s = -1.0 is invalid: must be > 0"),
+            (["--speeds", "1:0"], "--speeds = '1:0' is invalid: empty range (stop < start)"),
+            (["--seeds", "0:a"], "--seeds = '0:a' is invalid: must be start:stop[:step] or "),
+            (["--scenario", "bump", "--seeds", "0:1"],
+             "--seeds: seeds = (0, 1) is invalid: the 'bump' road is deterministic"),
+            (["--controller", "pid"],
+             "--controller: controller = 'pid' is invalid: must be one of passive, "),
+            (["--workers", "0"], "--workers = 0 is invalid: must be >= 1")]:
+        target = tmp_path / "bad"
         rc = main(["sweep", "--out", str(target), "--duration", "0.5"] + bad)
         err = capsys.readouterr().err.strip().splitlines()
-        assert rc == 2 and len(err) == 1 and name in err[0], err
+        assert rc == 2 and len(err) == 1, err
+        assert err[0].startswith("ppfctl: error: " + message), err
         assert not target.exists()
 
 

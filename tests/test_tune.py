@@ -6,6 +6,7 @@ candidates); nothing asserts a timing.
 import json
 import math
 import os
+import re
 import sys
 
 import numpy as np
@@ -79,11 +80,13 @@ def test_search_space_round_trip_and_fixing():
     assert all(math.isclose(values[k], VALUES[k], rel_tol=1e-12) for k in space.names)
     lo, hi = space.log_bounds()[space.names.index("K3")]
     assert (lo, hi) == (2.0, 6.0)
-    with pytest.raises(ValueError, match="fix = 'Q' is invalid"):
+    with pytest.raises(ValueError, match=re.escape(
+            "fix = 'Q' is invalid: must be one of K1, K2, K3, w1, w2, w3, r, l")):
         SearchSpace(fixed={"Q": 1.0})
-    with pytest.raises(ValueError, match="leaving at least one"):
+    with pytest.raises(ValueError, match=r"fix = \[.*\] is invalid: .*leaving at least one"):
         SearchSpace(fixed={d.name: 1.0 for d in SPACE})
-    with pytest.raises(ValueError, match="bound K1"):
+    with pytest.raises(ValueError, match=re.escape(
+            "bound K1 = (3.0, 1.0) is invalid: must be finite with 0 < low < high")):
         SearchSpace(bounds={"K1": (3.0, 1.0)})
 
 
@@ -150,21 +153,28 @@ def test_assess_known_cases():
     assert not a["feasible"] and a["worst"]["tyre_load"] == math.inf
 
 
-@pytest.mark.parametrize("kw, match", [
-    ({"tyre_load": 0.0}, "limits.tyre_load"), ({"force": -1.0}, "limits.force"),
-    ({"funnel": 1.2}, "limits.funnel"), ({"deflection": math.nan}, "limits.deflection")])
-def test_limits_validation(kw, match):
-    with pytest.raises(ValueError, match=match):
+@pytest.mark.parametrize("kw, message", [
+    ({"tyre_load": 0.0}, "limits.tyre_load = 0.0 is invalid: must be a finite number > 0"),
+    ({"force": -1.0}, "limits.force = -1.0 is invalid: must be a finite number > 0"),
+    ({"funnel": 1.2}, "limits.funnel = 1.2 is invalid: must be <= 1"),
+    ({"deflection": math.nan}, "limits.deflection = nan is invalid: must be a finite number > 0")])
+def test_limits_validation(kw, message):
+    with pytest.raises(ValueError, match=re.escape(message)):
         Limits(**kw)
 
 
-@pytest.mark.parametrize("kw, match", [
-    ({"scenarios": ("random", "random")}, "scenario"), ({"scenarios": ("gravel",)}, "scenario"),
-    ({"speeds_kmh": (0.0,)}, "speeds"), ({"seeds": (-1,)}, "seeds"),
-    ({"scenarios": ("bump",), "seeds": (1,)}, "seeds"), ({"duration": 0.0}, "duration"),
-    ({"metric": "vdv"}, "metric")])
-def test_problem_validation(kw, match):
-    with pytest.raises(ValueError, match=match):
+@pytest.mark.parametrize("kw, message", [
+    ({"scenarios": ("random", "random")},
+     "scenario = 'random,random' is invalid: must be one or more distinct roads"),
+    ({"scenarios": ("gravel",)}, "scenario = 'gravel' is invalid: must be one of random, "),
+    ({"speeds_kmh": (0.0,)}, "speeds = (0.0,) is invalid: must be finite numbers > 0"),
+    ({"seeds": (-1,)}, "seeds = (-1,) is invalid: must be integers >= 0"),
+    ({"scenarios": ("bump",), "seeds": (1,)},
+     "seeds = (1,) is invalid: must be (0,): only a random road takes seeds"),
+    ({"duration": 0.0}, "duration = 0.0 is invalid: must be a finite number > 0"),
+    ({"metric": "vdv"}, "metric = 'vdv' is invalid: must be one of rms_acc, rms_acc_wk")])
+def test_problem_validation(kw, message):
+    with pytest.raises(ValueError, match=re.escape(message)):
         TuneProblem(**kw)
 
 
@@ -225,12 +235,14 @@ def test_a_folder_of_another_problem_is_refused(tmp_path):
     assert {p: os.path.getmtime(tmp_path / p) for p in _listing(tmp_path)} == before
 
 
-@pytest.mark.parametrize("kw, match", [({"budget": 0}, "budget"), ({"holdout": (0,)}, "holdout"),
-                                       ({"verify_duration": -1.0}, "verify_duration"),
-                                       ({"aim": 1.5}, "aim")])
-def test_tune_bad_arguments_write_nothing(tmp_path, kw, match):
+@pytest.mark.parametrize("kw, message", [
+    ({"budget": 0}, "budget = 0 is invalid: must be an integer >= 1"),
+    ({"holdout": (0,)}, "holdout = (0,) is invalid: must be disjoint from the tuning seeds"),
+    ({"verify_duration": -1.0}, "verify_duration = -1.0 is invalid: must be a finite number > 0"),
+    ({"aim": 1.5}, "aim = 1.5 is invalid: must be a fraction in (0, 1)")])
+def test_tune_bad_arguments_write_nothing(tmp_path, kw, message):
     out = tmp_path / "out"
-    with pytest.raises(ValueError, match=match):
+    with pytest.raises(ValueError, match=re.escape(message)):
         tune(TuneProblem(**TINY), out, **(TINY_RUN | kw))
     assert not out.exists()
 
@@ -317,31 +329,35 @@ def test_run_cache_applies_params_to_the_proposed_runs_only():
 # --------------------------------------------------------------------------
 # the command line
 # --------------------------------------------------------------------------
-@pytest.mark.parametrize("argv, names", [
-    (["--budget", "0"], ["--budget"]),
-    (["--scenario", "gravel"], ["--scenario", "gravel"]),
-    (["--scenario", "bump", "--seeds", "0:2"], ["--seeds"]),
-    (["--speeds", "-3"], ["--speeds"]),
-    (["--seeds", "a:b"], ["--seeds"]),
-    (["--metric", "vdv"], ["--metric", "vdv"]),
-    (["--fix", "Q=1"], ["--fix", "Q"]),
-    (["--fix", "K1=abc"], ["--fix", "K1"]),
-    (["--bound", "K1=3:1"], ["--bound", "K1"]),
-    (["--tyre-limit", "0"], ["--tyre-limit"]),
-    (["--funnel-limit", "1.5"], ["--funnel-limit"]),
-    (["--force-limit", "abc"], ["--force-limit"]),
-    (["--seeds", "0:3", "--holdout", "2:5"], ["--holdout", "disjoint"]),
-    (["--duration", "nan"], ["--duration"]),
-    (["--workers", "0"], ["--workers"]),
+@pytest.mark.parametrize("argv, value, rule", [
+    (["--budget", "0"], "--budget = 0", "is invalid: must be an integer >= 1"),
+    (["--scenario", "gravel"], "--scenario = 'gravel'", "is invalid: must be one of random, "),
+    (["--scenario", "bump", "--seeds", "0:2"], "--seeds",
+     "is only used with a random road, not --scenario bump"),
+    (["--speeds", "-3"], "--speeds = (-3.0,)", "is invalid: must be finite numbers > 0"),
+    (["--seeds", "a:b"], "--seeds = 'a:b'", "is invalid: must be start:stop[:step] or "),
+    (["--metric", "vdv"], "--metric = 'vdv'", "is invalid: must be one of rms_acc, "),
+    (["--fix", "Q=1"], "--fix = 'Q'", "is invalid: must be one of K1, "),
+    (["--fix", "K1=abc"], "--fix K1 = 'abc'", "is invalid: must be a number"),
+    (["--bound", "K1=3:1"], "--bound K1 = (3.0, 1.0)",
+     "is invalid: must be finite with 0 < low < high"),
+    (["--tyre-limit", "0"], "--tyre-limit = '0'", "is invalid: must be a finite number > 0"),
+    (["--funnel-limit", "1.5"], "--funnel-limit = 1.5", "is invalid: must be <= 1"),
+    (["--force-limit", "abc"], "--force-limit = 'abc'",
+     "is invalid: must be a number of newtons or none"),
+    (["--seeds", "0:3", "--holdout", "2:5"], "--holdout = (2, 3, 4, 5)",
+     "is invalid: must be disjoint from the tuning seeds"),
+    (["--duration", "nan"], "--duration = 'nan'", "is invalid: must be a finite number > 0"),
+    (["--workers", "0"], "--workers = 0", "is invalid: must be >= 1"),
 ])
-def test_tune_bad_input(tmp_path, capsys, argv, names):
+def test_tune_bad_input(tmp_path, capsys, argv, value, rule):
+    """Exit 2 and one error line naming the value and the rule; nothing written."""
     out = tmp_path / "out"
     code, stdout, err = _run(capsys, ["tune", *argv, "--out", str(out)])
     assert code == 2
     lines = err.rstrip("\n").split("\n")
     assert len(lines) == 1 and lines[0].startswith("ppfctl: error: "), err
-    for n in names:
-        assert n in lines[0]
+    assert f"{value} {rule}" in lines[0], lines[0]
     assert not out.exists()
 
 
@@ -353,7 +369,9 @@ def test_bad_params_is_one_line(tmp_path, capsys, command):
     extra = ["--out", str(out)] if command[0] == "reproduce" else []
     code, _, err = _run(capsys, [*command, *extra, "--params", str(tmp_path / "nope.json")])
     assert code == 2
-    assert err.startswith("ppfctl: error: --params: params = ") and err.count("\n") == 1
+    assert err.startswith(f"ppfctl: error: --params: params = {str(tmp_path / 'nope.json')!r} "
+                          "is invalid: must be 'paper', 'tuned' or an existing file"), err
+    assert err.count("\n") == 1
     assert not out.exists()
 
 
@@ -389,9 +407,13 @@ def test_tiny_tune_end_to_end(tmp_path, capsys):
 
 
 def test_docstring_examples():
+    """The numpydoc examples of ppfctl.tune run as written, and there are some."""
     import doctest
 
     import ppfctl.tune
 
+    with_examples = {t.name.rsplit(".", 1)[-1]
+                     for t in doctest.DocTestFinder().find(ppfctl.tune) if t.examples}
+    assert {"SearchSpace", "assess", "decode", "encode", "prescreen", "tune"} <= with_examples
     result = doctest.testmod(ppfctl.tune, optionflags=doctest.ELLIPSIS)
-    assert result.failed == 0
+    assert result.attempted > 0 and result.failed == 0
