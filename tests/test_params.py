@@ -20,8 +20,9 @@ NAN, INF = float("nan"), float("inf")
 
 
 def _names(owner, field):
-    """Regex matching the ``owner.field = `` prefix of a validation message."""
-    return re.escape(f"{owner}.{field} = ")
+    """Regex of a validation message that names the field, its value and the
+    rule: ``owner.field = VALUE is invalid: must RULE``."""
+    return re.escape(f"{owner}.{field} = ") + r"\S.* is invalid: must \S"
 
 
 # --------------------------------------------------------------------------

@@ -145,11 +145,14 @@ def test_random_road_block_outputs():
                                    [0.003, -a * 0.003 + b * om[0]], rtol=1e-14)
 
 
-@pytest.mark.parametrize("bad", [np.array([]), np.array([0.2, 0.1]),
-                                 np.array([-0.1, 0.0]), np.array([0.0, np.nan])])
-def test_road_profile_bad_grid(bad):
+@pytest.mark.parametrize("bad, message", [
+    (np.array([]), "t is invalid: must be a non-empty, finite, sorted 1-D array"),
+    (np.array([0.2, 0.1]), "t is invalid: must be a non-empty, finite, sorted 1-D array"),
+    (np.array([-0.1, 0.0]), "t[0] = -0.1 is invalid: must be >= 0"),
+    (np.array([0.0, np.nan]), "t is invalid: must be a non-empty, finite, sorted 1-D array")])
+def test_road_profile_bad_grid(bad, message):
     """An empty, unsorted, negative or non-finite time grid is refused."""
-    with pytest.raises(ValueError, match=r"t(\[0\])? .*is invalid"):
+    with pytest.raises(ValueError, match=re.escape(message)):
         road_profile(RandomRoad(), bad)
 
 
@@ -240,7 +243,8 @@ def test_iso8608_classes_grow_by_four():
 @pytest.mark.parametrize("bad", ["I", "Z", "", "AB", 3])
 def test_iso8608_bad_class(bad):
     """An unknown class is refused with a message naming road_class."""
-    with pytest.raises(ValueError, match="road_class"):
+    with pytest.raises(ValueError, match=re.escape(
+            f"road_class = {bad!r} is invalid: must be one of A, B, C, D, E, F, G, H")):
         iso8608_roughness(bad)
 
 
@@ -291,19 +295,23 @@ def test_file_road_block_interpolates(tmp_path):
 
 
 @pytest.mark.parametrize("text, speed, problem", [
-    ("t,zr\n0,0\n0.2,0.1\n0.1,0.2\n", None, "strictly increasing"),
-    ("t,zr\n0,0\n0.1,0.1\n0.1,0.2\n", None, "strictly increasing"),
-    ("t,zr\n0,0\n0.1,nan\n0.2,0.2\n", None, "finite"),
-    ("t,zr,zr_dot\n0,0,0\n0.1,0.1,inf\n", None, "finite"),
-    ("t,zr\n0,0\n0.1,abc\n", None, "line 3 column 'zr' = 'abc'.*must be a number"),
-    ("t,zr\n0,0\n0.1\n", None, "line 3 column 'zr' = '<missing>'"),
-    ("t,zr\n0,0\n", None, ">= 2 rows"),
-    ("t,z\n0,0\n0.1,0.1\n", None, "header"),
-    ("zr\n0\n0.1\n", None, "header"),
-    ("x,zr\n0,0\n1,0.1\n", None, "speed_kmh = None is invalid"),
-    ("x,zr\n0,0\n1,0.1\n", 0.0, "speed_kmh = 0.0 is invalid"),
-    ("", None, "empty"),
-    ("\n\n", None, "empty"),
+    ("t,zr\n0,0\n0.2,0.1\n0.1,0.2\n", None,
+     r"road\.t = .* is invalid: must be strictly increasing"),
+    ("t,zr\n0,0\n0.1,0.1\n0.1,0.2\n", None,
+     r"road\.t = .* is invalid: must be strictly increasing"),
+    ("t,zr\n0,0\n0.1,nan\n0.2,0.2\n", None,
+     r"road\.zr = 'nan at row 1' is invalid: must be finite"),
+    ("t,zr,zr_dot\n0,0,0\n0.1,0.1,inf\n", None,
+     r"road\.zr_dot = 'inf at row 1' is invalid: must be finite"),
+    ("t,zr\n0,0\n0.1,abc\n", None, "line 3 column 'zr' = 'abc' is invalid: must be a number"),
+    ("t,zr\n0,0\n0.1\n", None, "line 3 column 'zr' = '<missing>' is invalid: must be a number"),
+    ("t,zr\n0,0\n", None, "road.t = '1 rows' is invalid: must be >= 2 rows"),
+    ("t,z\n0,0\n0.1,0.1\n", None, r"header \['t', 'z'\] is invalid: must name columns"),
+    ("zr\n0\n0.1\n", None, r"header \['zr'\] is invalid: must name columns"),
+    ("x,zr\n0,0\n1,0.1\n", None, "gives distance x: speed_kmh = None is invalid: must be > 0"),
+    ("x,zr\n0,0\n1,0.1\n", 0.0, "gives distance x: speed_kmh = 0.0 is invalid: must be > 0"),
+    ("", None, "is empty: must have a header"),
+    ("\n\n", None, "is empty: must have a header"),
 ])
 def test_read_csv_errors(tmp_path, text, speed, problem):
     """Malformed files raise ValueError naming the file and the problem."""

@@ -1,5 +1,6 @@
 """Sampled-data controllers: zero-order hold, actuator lag, saturation, sensor noise."""
 import math
+import re
 
 import numpy as np
 import pytest
@@ -261,9 +262,10 @@ def test_plant_mismatch_keeps_the_controller_nominal():
     true = scn.with_overrides(over)
     assert loop_params("proposed", true)["controller.theta"] == 1 / 240.0
     assert loop_params("proposed", true)["plant.m_s"] == 288.0
-    with pytest.raises(ValueError, match="mismatch key 'damper'"):
+    with pytest.raises(ValueError, match=re.escape(
+            "mismatch key 'damper' is invalid: must be one of m_s, ")):
         plant_mismatch(scn, damper=1.0)
-    with pytest.raises(ValueError, match="plant.m_s"):
+    with pytest.raises(ValueError, match=re.escape("plant.m_s = 0.0 is invalid: must be > 0")):
         plant_mismatch(scn, m_s=-1.0)
 
 
@@ -298,6 +300,7 @@ def test_degradation_rows_and_cli(tmp_path, capsys):
     text = format_degradation(rows)
     assert text.count("| continuous (ideal) |") == len(systems())
     assert main(["degrade", "--workers", "0"]) == 2
+    assert capsys.readouterr().err == "ppfctl: error: --workers = 0 is invalid: must be >= 1\n"
     assert plot_degradation(rows, tmp_path / "again.png").endswith("again.png")
 
 
