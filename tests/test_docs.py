@@ -92,7 +92,9 @@ def source_docs() -> list[str]:
 
 def test_every_source_page_is_built_and_renders():
     missing, empty = [], []
-    for doc in source_docs():
+    docs = source_docs()
+    assert docs, f"no source pages under {DOCS}"
+    for doc in docs:
         page = HTML / f"{doc}.html"
         if not page.is_file():
             missing.append(doc)
@@ -114,7 +116,9 @@ def test_main_sections_are_in_the_index():
 
 def test_no_broken_internal_links():
     broken = []
-    for page in all_pages():
+    pages = all_pages()
+    assert pages, f"no built pages under {HTML}"
+    for page in pages:
         p = parse(page)
         for ref in p.hrefs + p.imgs + p.scripts:
             parts = urlsplit(ref)

@@ -296,6 +296,7 @@ def test_degradation_rows_and_cli(tmp_path, capsys):
     assert not fac["ZOH 2 kHz"]["completed"] and fac["ZOH 2 kHz"]["min_funnel_margin"] is None
     assert fac["continuous, saturation 1.5 kN"]["max_force"] <= 1500.0
     prop = [r for r in rows if r["system"] == "proposed (Sec. 4.1)"]
+    assert len(prop) == len(CONDITIONS)
     assert all(r["min_funnel_margin"] is not None for r in prop)
     text = format_degradation(rows)
     assert text.count("| continuous (ideal) |") == len(systems())

@@ -97,6 +97,7 @@ def test_decode_meets_theorem1_initial_condition_by_construction(road):
     ov = decode(VALUES, [scn])
     assert ov["controller.ppf1.rho0"] == pytest.approx(0.06 / XI0)
     rows = initial_conditions(scn.with_overrides(ov))
+    assert [r["step"] for r in rows] == [1, 2, 3]
     assert all(r["holds"] for r in rows)
     assert all(abs(r["xi0"]) <= XI0 + 1e-12 for r in rows)
 
