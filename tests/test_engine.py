@@ -13,6 +13,7 @@ from ppfctl.roads import road_profile
 BREACHING = {"controller.k3": 0.1}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("controller, duration", [("passive", 2.0), ("proposed", 1.0)])
 def test_engines_agree(controller, duration):
     """python-control's input_output_response and the default engine run the
@@ -173,6 +174,7 @@ def _file_scenario():
 _VALID_IC = {"controller.ppf2.rho0": 2.0}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("road", ["random", "bump", "sine", "file"])
 @pytest.mark.parametrize("controller", ["passive", "proposed", "fac", "fac-ppf"])
 def test_engines_agree_on_every_block_combination(road, controller):
@@ -200,6 +202,7 @@ def test_engines_agree_on_every_block_combination(road, controller):
                                    atol=2e-3 * scale, err_msg=label)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("road", ["random", "bump", "sine"])
 @pytest.mark.parametrize("controller", ["passive", "proposed"])
 def test_engines_agree_with_the_road_driving_the_reference(road, controller):
