@@ -1,5 +1,6 @@
 """Sampled-data controllers: zero-order hold, actuator lag, saturation, sensor noise."""
 import math
+import re
 
 import numpy as np
 import pytest
@@ -261,9 +262,10 @@ def test_plant_mismatch_keeps_the_controller_nominal():
     true = scn.with_overrides(over)
     assert loop_params("proposed", true)["controller.theta"] == 1 / 240.0
     assert loop_params("proposed", true)["plant.m_s"] == 288.0
-    with pytest.raises(ValueError, match="mismatch key 'damper'"):
+    with pytest.raises(ValueError, match=re.escape(
+            "mismatch key 'damper' is invalid: must be one of m_s, ")):
         plant_mismatch(scn, damper=1.0)
-    with pytest.raises(ValueError, match="plant.m_s"):
+    with pytest.raises(ValueError, match=re.escape("plant.m_s = 0.0 is invalid: must be > 0")):
         plant_mismatch(scn, m_s=-1.0)
 
 
@@ -294,10 +296,12 @@ def test_degradation_rows_and_cli(tmp_path, capsys):
     assert not fac["ZOH 2 kHz"]["completed"] and fac["ZOH 2 kHz"]["min_funnel_margin"] is None
     assert fac["continuous, saturation 1.5 kN"]["max_force"] <= 1500.0
     prop = [r for r in rows if r["system"] == "proposed (Sec. 4.1)"]
+    assert len(prop) == len(CONDITIONS)
     assert all(r["min_funnel_margin"] is not None for r in prop)
     text = format_degradation(rows)
     assert text.count("| continuous (ideal) |") == len(systems())
     assert main(["degrade", "--workers", "0"]) == 2
+    assert capsys.readouterr().err == "ppfctl: error: --workers = 0 is invalid: must be >= 1\n"
     assert len(plot_degradation(rows, tmp_path / "again.png").axes) == 3
     assert (tmp_path / "again.png").stat().st_size > 10_000
 
