@@ -94,7 +94,7 @@ def test_breach_stops_and_names_signal():
     # a stop is a breach only with a funnel at (or within 0.1 % of) its wall,
     # and no recorded sample is nearer its wall than the reported worst
     f3 = r.scenario.controller.ppf3
-    xi3 = r["xi3"]
+    xi3 = r.outputs["xi3"]
     recorded = np.max(np.where(xi3 >= 0, xi3 / f3.delta_U, -xi3 / f3.delta_L))
     assert np.isfinite(r.worst_funnel_ratio)
     assert r.worst_funnel_ratio >= 0.999
