@@ -120,9 +120,14 @@ def claim(id: str, equation: str, text: str, action: str, *,
 # Generic checks
 # --------------------------------------------------------------------------
 def _probe_atoms(expr) -> list:
-    """Derivatives first, then applied functions, then symbols: independent at a point."""
-    ders = sorted(expr.atoms(sp.Derivative), key=lambda d: -sp.count_ops(d))
-    funcs = [f for f in expr.atoms(sp.core.function.AppliedUndef)]
+    """Derivatives first, then applied functions, then symbols: independent at a point.
+
+    Sorted by name within each group: SymPy's ``atoms`` is a set, whose order
+    changes with Python's hash seed, and the probed point (and so the evidence
+    text) must not.
+    """
+    ders = sorted(expr.atoms(sp.Derivative), key=lambda d: (-sp.count_ops(d), str(d)))
+    funcs = sorted(expr.atoms(sp.core.function.AppliedUndef), key=str)
     return ders + funcs + sorted(expr.free_symbols - {sp.Symbol("t", real=True)}, key=str)
 
 
