@@ -11,6 +11,7 @@ from __future__ import annotations
 import glob
 import hashlib
 import os
+import time
 
 try:  # numba is a hard requirement of setup.cfg; the fallback keeps the code importable
     if os.environ.get("PPFCTL_DISABLE_JIT", "") not in ("", "0"):
@@ -94,3 +95,31 @@ def jit(func=None, *, inline=False, nogil=False):
         return func
     return _numba.njit(cache=True, fastmath=False, error_model="numpy", nogil=nogil,
                        inline="always" if inline else "never")(func)
+
+
+def load(func, *args) -> float:
+    """Compile `func` for the types of `args`, or load that from numba's cache.
+
+    Parameters
+    ----------
+    func : callable
+        A function made by :func:`jit`.
+    *args
+        Arguments of the call to come (only their types matter).
+
+    Returns
+    -------
+    float
+        Seconds spent; 0 when the machine code was already in this process's
+        memory or numba is not in use. Calling this before a timed call keeps
+        the compilation (or the cache load, a fraction of a second per entry
+        point) out of the timing.
+    """
+    if _numba is None or not hasattr(func, "overloads"):
+        return 0.0
+    sig = tuple(_numba.typeof(a) for a in args)
+    if sig in func.overloads:
+        return 0.0
+    t0 = time.perf_counter()
+    func.compile(sig)
+    return time.perf_counter() - t0

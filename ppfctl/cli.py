@@ -289,7 +289,26 @@ def _write_timeseries(result, path):
             w.writerow([f"{result.time[k]:.6g}"] + [f"{v:.9g}" for v in result.outputs[:, k]])
 
 
+def _process_age() -> float:
+    """Seconds since this process started (Linux's ``/proc``; NaN elsewhere)."""
+    try:
+        with open("/proc/self/stat") as fh:
+            start_ticks = int(fh.read().rsplit(")", 1)[1].split()[19])
+        with open("/proc/uptime") as fh:
+            uptime = float(fh.read().split()[0])
+    except (OSError, ValueError, IndexError):
+        return math.nan
+    return max(0.0, uptime - start_ticks / os.sysconf("SC_CLK_TCK"))
+
+
 def _cmd_simulate(args) -> int:
+    """``ppfctl simulate``: one run; its summary adds ``startup_time_s``.
+
+    ``startup_time_s`` is the time from the process's start to the run's
+    (interpreter, imports, checks; 10 ms resolution), apart from the run's
+    own ``compile_time_s`` and ``engine_time_s``
+    (:attr:`ppfctl.SimulationResult.metrics`).
+    """
     from .plotting import plot_run
     from .simulate import resolve_scenario, simulate
 
@@ -301,10 +320,11 @@ def _cmd_simulate(args) -> int:
                            overrides=_params(args) | dict(args.set))
     if args.out:
         _out_dir(args.out)
+    startup = _process_age()
     result = simulate(scn, args.controller, engine=args.engine, method=args.method,
                       rtol=args.rtol, atol=args.atol, output_dt=args.output_dt,
                       h=args.step)
-    summary = result.summary()
+    summary = result.summary() | {"startup_time_s": startup}
     if args.out:
         _write_timeseries(result, os.path.join(args.out, "timeseries.csv"))
         if result.time.size:

@@ -128,7 +128,7 @@ def _run_condition(spec: dict) -> dict:
             "t_stop": fb["time"] if fb else r.t_end,
             "rms_acc": m["rms_acc"], "min_funnel_margin": margin,
             "max_tyre_load_ratio": m["max_tyre_load_ratio"], "max_force": m["max_force"],
-            "samples": r.stats.get("samples"), "wall_time_s": m["wall_time_s"]}
+            "samples": r.stats.get("samples"), "engine_time_s": m["engine_time_s"]}
 
 
 def degradation(duration: float = 50.0, speed_kmh: float = 100.0, seed: int = 0,
@@ -160,7 +160,7 @@ def degradation(duration: float = 50.0, speed_kmh: float = 100.0, seed: int = 0,
         ``rms_acc`` (over the simulated span), ``min_funnel_margin``
         (:math:`1 - \\max|\\xi_i|/\\delta_i`; None without funnels; negative
         at a breach), ``max_tyre_load_ratio``, ``max_force``, ``samples``,
-        ``wall_time_s``.
+        ``engine_time_s`` (:attr:`ppfctl.SimulationResult.metrics`).
 
     Examples
     --------

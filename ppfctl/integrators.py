@@ -33,7 +33,7 @@ import math
 
 import numpy as np
 
-from ._jit import jit
+from ._jit import jit, load
 from .controllers import (F_CLIP, F_PPF_ON, F_RHO, fac_funnel, fac_law, fac_update_into,
                           held_force, proposed_law, proposed_xi)
 from .plant import plant_accelerations, plant_output_into
@@ -776,9 +776,22 @@ def integrate(method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_max,
     """
     args = (method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_max, max_steps,
             clip, kinds, pp, pr, pc, pw, pd, nout)
+    return _entry(method, kinds)(*args)
+
+
+def _entry(method, kinds):
     if kinds[0] == _FILE_ROAD or kinds[1] == _FAC or method not in (1, 4):
-        return _integrate_full(*args)
-    return _integrate_common(*args)
+        return _integrate_full
+    return _integrate_common
+
+
+def load_integrate(*args) -> float:
+    """Compile (or load from the cache) what :func:`integrate` will run on `args`.
+
+    Takes the arguments of :func:`integrate`; returns the seconds spent, 0
+    when that entry point is already in memory (:func:`ppfctl._jit.load`).
+    """
+    return load(_entry(args[0], args[11]), *args)
 
 
 # one compiled entry per value of ``full``, each compiled on its first use

@@ -57,7 +57,9 @@ from .controllers import (H_F0, H_T0, H_U, fac_law, fac_nstates, fac_update_into
 from .params import ActuatorParams, RandomRoad, Scenario
 from .plant import PLANT_STATES
 from .reference import REFERENCE_STATES
-from .simulate import _DENSE, SimulationResult, _grid, _packed, _stop_report, _validate
+from ._jit import load as _jit_load
+from .simulate import (_DENSE, SimulationResult, _grid, _packed, _stop_report, _Stopwatch,
+                       _validate)
 
 __all__ = ["sample_instants", "held_loop", "simulate_sampled"]
 
@@ -164,7 +166,9 @@ def _default_stepper(scn, params, method, rtol, atol, h, h_max, max_steps,
 
     Returns the output instants and the stepper; ``step`` returns
     ``(T, Y, XS, X_end, status, t_event, counters)`` for the outputs of
-    interval k, its end state and the integrator's status.
+    interval k, its end state and the integrator's status;
+    ``step(k, X, pc_held, load=True)`` only loads the compiled code that
+    call would run and returns the seconds it took.
     """
     t_out, stops, seg = _grid(scn, output_dt, method in _DENSE, params,
                               extra_breaks=ts[1:-1])
@@ -183,16 +187,18 @@ def _default_stepper(scn, params, method, rtol, atol, h, h_max, max_steps,
     h_first = min(float(ts[1] - ts[0]), hmax, 1.0 / rate if rate else math.inf)
     used = [0]
 
-    def step(k, X, pc):
+    def step(k, X, pc, load=False):
         s = stops[si[k]:si[k + 1] + 1]
         om = seg[si[k]:si[k + 1] + 1]
         to = t_out[jo[k]:jo[k + 1]]
         # the interval's end is recorded too, for its state (then dropped)
         t_rec = np.append(to, s[-1])
         h0 = h if h is not None else h_first
-        T, Y, XS, status, t_event, _, _, _, _, counters = _ig.integrate(
-            mcode, s, om, t_rec, X, float(rtol), float(atol), float(h0), hmax,
-            int(max(1, max_steps - used[0])), False, kinds, pp, pr, pc, pw, pd, nout)
+        args = (mcode, s, om, t_rec, X, float(rtol), float(atol), float(h0), hmax,
+                int(max(1, max_steps - used[0])), False, kinds, pp, pr, pc, pw, pd, nout)
+        if load:
+            return _ig.load_integrate(*args)
+        T, Y, XS, status, t_event, _, _, _, _, counters = _ig.integrate(*args)
         used[0] += int(counters[0] + counters[1])
         if status == _ig.OK:
             return T[:-1], Y[:, :-1], XS[:, :-1], XS[:, -1].copy(), status, t_event, counters
@@ -202,7 +208,8 @@ def _default_stepper(scn, params, method, rtol, atol, h, h_max, max_steps,
 
 
 def _control_stepper(scn, rtol, atol, h_max, output_dt, ts):
-    """Interval integrator of python-control (see :func:`_default_stepper`)."""
+    """Interval integrator of python-control (see :func:`_default_stepper`; with
+    ``load=True`` one evaluation of the loop loads its compiled blocks)."""
     sys = held_loop(scn)
     T_end = scn.duration
     n = int(math.floor(T_end / output_dt + 1e-9))
@@ -217,7 +224,12 @@ def _control_stepper(scn, rtol, atol, h_max, output_dt, ts):
         kw["max_step"] = scn.road.hold_time  # do not step over a whole held sample
     tol = _TOL * max(1.0, T_end)
 
-    def step(k, X, pc):
+    def step(k, X, pc, load=False):
+        if load:
+            t0 = time.perf_counter()
+            sys.dynamics(float(ts[k]), X, np.zeros(sys.ninputs), params=unpack_held(pc))
+            sys.output(float(ts[k]), X, np.zeros(sys.ninputs), params=unpack_held(pc))
+            return time.perf_counter() - t0
         to = t_out[jo[k]:jo[k + 1]]
         t0, t1 = float(ts[k]), float(ts[k + 1])
         # the response starts at t_k and ends at t_{k+1}; output instants on
@@ -350,40 +362,46 @@ def simulate_sampled(scn: Scenario, controller: str = "proposed", *,
     counters = np.zeros(3, dtype=np.int64)
     X_last = None
     n_done = 0
+    # load the compiled kernels (one law evaluation on scratch copies) before timing
     t0 = time.perf_counter()
-    for k in range(n_samples):
-        t = float(ts[k])
-        measured[:4] = X[:4] + noise[k]
-        measured[4:] = X[4:6]
-        r, idx = _ig.funnel_ratio(t, measured, kinds_c, pc)
-        worst = max(worst, float(r))
-        if r >= 1.0 and breach is None:
-            breach = {"signal": f"xi{idx}", "time": t}
-            if not clip:
-                status, t_event, step_index = _ig.BREACH, t, idx
+    measured[:] = X[:6]
+    law(float(ts[0]), measured, w.copy(), dw.copy())
+    compile_s = (time.perf_counter() - t0 + step(0, X, held, load=True)
+                 + _jit_load(_ig.funnel_ratio, float(ts[0]), measured, kinds_c, pc)
+                 + _jit_load(held_force, float(ts[0]), held))
+    with _Stopwatch(compile_s) as timing:
+        for k in range(n_samples):
+            t = float(ts[k])
+            measured[:4] = X[:4] + noise[k]
+            measured[4:] = X[4:6]
+            r, idx = _ig.funnel_ratio(t, measured, kinds_c, pc)
+            worst = max(worst, float(r))
+            if r >= 1.0 and breach is None:
+                breach = {"signal": f"xi{idx}", "time": t}
+                if not clip:
+                    status, t_event, step_index = _ig.BREACH, t, idx
+                    break
+            c = law(t, measured, w, dw)
+            if not math.isfinite(c[0]):
+                status, t_event = _ig.NONFINITE, t
                 break
-        c = law(t, measured, w, dw)
-        if not math.isfinite(c[0]):
-            status, t_event = _ig.NONFINITE, t
-            break
-        held[H_T0], held[H_F0] = t, held_force(t, held)  # F is continuous at t_k
-        held[H_U] = c[0]
-        n_done += 1
-        T, Y, XS, X_end, status, t_event, cnt = step(k, X, held)
-        counters += cnt
-        if T.size:
-            parts_t.append(T)
-            parts_y.append(Y)
-            parts_x.append(XS)
-            held_c[k] = c[1:]
-            held_w[k] = w
-            n_rec[k] = T.size
-            X_last = XS[:, -1]
-        if status != _ig.OK:
-            break
-        w += float(ts[k + 1] - t) * dw
-        X = X_end
-    wall = time.perf_counter() - t0
+            held[H_T0], held[H_F0] = t, held_force(t, held)  # F is continuous at t_k
+            held[H_U] = c[0]
+            n_done += 1
+            T, Y, XS, X_end, status, t_event, cnt = step(k, X, held)
+            counters += cnt
+            if T.size:
+                parts_t.append(T)
+                parts_y.append(Y)
+                parts_x.append(XS)
+                held_c[k] = c[1:]
+                held_w[k] = w
+                n_rec[k] = T.size
+                X_last = XS[:, -1]
+            if status != _ig.OK:
+                break
+            w += float(ts[k + 1] - t) * dw
+            X = X_end
     labels = output_labels(controller, scn)
     slabels = state_labels(controller, scn)
     if parts_t:
@@ -417,4 +435,4 @@ def simulate_sampled(scn: Scenario, controller: str = "proposed", *,
                             scenario=scn, controller=controller, engine=engine,
                             method=method, completed=completed, message=message,
                             funnel_breach=breach, clipped=bool(clip and breach),
-                            worst_funnel_ratio=worst, wall_time_s=wall, stats=stats)
+                            worst_funnel_ratio=worst, timing=timing, stats=stats)

@@ -24,6 +24,7 @@ import control
 import numpy as np
 
 from . import integrators as _ig
+from ._jit import load as _jit_load
 from .closedloop import (_check_controller, closed_loop, loop_params, output_labels,
                          state_labels)
 from .controllers import pack_fac, pack_proposed
@@ -32,9 +33,13 @@ from .params import (BumpRoad, FileRoad, RandomRoad, Scenario, paper_scenario)
 from .plant import pack_plant
 from .reference import pack_reference
 
-__all__ = ["SimulationResult", "simulate", "simulate_summary", "ENGINES", "resolve_scenario"]
+__all__ = ["SimulationResult", "simulate", "simulate_summary", "ENGINES", "resolve_scenario",
+           "TIMING_FIELDS", "warm_up"]
 
 ENGINES = ("default", "control")
+
+#: What a run's cost is reported as (``SimulationResult.metrics``, summaries).
+TIMING_FIELDS = ("engine_time_s", "engine_cpu_time_s", "compile_time_s")
 _METHODS = ("auto",) + tuple(_ig.METHODS)
 
 
@@ -47,8 +52,14 @@ class SimulationResult(control.TimeResponseData):
     Attributes
     ----------
     metrics : dict
-        :func:`ppfctl.metrics.run_metrics` over the simulated span, plus
-        ``wall_time_s``.
+        :func:`ppfctl.metrics.run_metrics` over the simulated span, plus the
+        run's cost (:data:`TIMING_FIELDS`): ``engine_time_s``, the wall time
+        of the integration alone, with the compiled code already in memory;
+        ``engine_cpu_time_s``, the CPU time of the same (insensitive to other
+        processes sharing the cores); ``compile_time_s``, numba's compilation
+        or cache load of the engine's entry points paid by this run before
+        the integration started (0 when an earlier run of the process loaded
+        them). Neither covers Python's start-up or the imports.
     completed : bool
         The run reached the requested duration (SciPy's ``success``).
     funnel_breach : dict or None
@@ -76,7 +87,7 @@ class SimulationResult(control.TimeResponseData):
 
     def __init__(self, time_, outputs, states, *, output_labels, state_labels,
                  scenario, controller, engine, method, completed, message,
-                 funnel_breach, clipped, worst_funnel_ratio, wall_time_s, stats,
+                 funnel_breach, clipped, worst_funnel_ratio, timing, stats,
                  sysname="closed_loop"):
         super().__init__(time_, outputs, states, None, issiso=False,
                          output_labels=list(output_labels),
@@ -92,7 +103,7 @@ class SimulationResult(control.TimeResponseData):
         self.clipped = bool(clipped)
         self.worst_funnel_ratio = float(worst_funnel_ratio)
         self.stats = stats
-        self.metrics = _metrics(self.time, self.outputs, self.output_labels, wall_time_s)
+        self.metrics = _metrics(self.time, self.outputs, self.output_labels, timing)
 
     def __getitem__(self, label: str) -> np.ndarray:
         """A signal by name: an output (``"zs_ddot"``) or a state (``"zr"``)."""
@@ -113,21 +124,40 @@ class SimulationResult(control.TimeResponseData):
                         self.clipped, self.message)
 
 
-def _metrics(time_, outputs, labels, wall_time_s: float) -> dict:
-    """:func:`~ppfctl.metrics.run_metrics` of a run's outputs, plus ``wall_time_s``."""
+def _metrics(time_, outputs, labels, timing: Mapping[str, float]) -> dict:
+    """:func:`~ppfctl.metrics.run_metrics` of a run's outputs, plus its `timing`."""
     if len(time_):
         row = lambda label: outputs[labels.index(label)]  # noqa: E731
         m = run_metrics(time_, row("zs_ddot"), row("z1"), row("tyre_load_ratio"), row("u"))
     else:  # nothing was simulated (the initial state is outside a funnel)
         m = dict.fromkeys(METRIC_NAMES)
-    m["wall_time_s"] = float(wall_time_s)
+    m.update({k: float(timing[k]) for k in TIMING_FIELDS})
     return m
+
+
+class _Stopwatch(dict):
+    """The :data:`TIMING_FIELDS` of the code inside a ``with`` block.
+
+    `compile_s` is what loading the compiled code took before the block.
+    """
+
+    def __init__(self, compile_s: float = 0.0) -> None:
+        super().__init__(compile_time_s=float(compile_s))
+
+    def __enter__(self) -> "_Stopwatch":
+        self._start = (time.perf_counter(), time.thread_time())
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self["engine_time_s"] = time.perf_counter() - self._start[0]
+        self["engine_cpu_time_s"] = time.thread_time() - self._start[1]
 
 
 def _summary(metrics, completed, t_end, funnel_breach, clipped, message) -> dict:
     out = {k: metrics[k] for k in METRIC_NAMES}
     out.update(completed=bool(completed), t_end=float(t_end), funnel_breach=funnel_breach,
-               clipped=bool(clipped), message=message, wall_time_s=metrics["wall_time_s"])
+               clipped=bool(clipped), message=message)
+    out.update({k: metrics[k] for k in TIMING_FIELDS})
     return out
 
 
@@ -386,7 +416,7 @@ def simulate_summary(scenario: Scenario | str = "random", controller: str = "pro
     r = _run(scenario, controller, **kwargs)
     if isinstance(r, SimulationResult):
         return r.summary()
-    m = _metrics(r["time_"], r["outputs"], r["output_labels"], r["wall_time_s"])
+    m = _metrics(r["time_"], r["outputs"], r["output_labels"], r["timing"])
     t_end = r["time_"][-1] if len(r["time_"]) else 0.0
     return _summary(m, r["completed"], t_end, r["funnel_breach"], r["clipped"],
                     r["message"])
@@ -425,12 +455,12 @@ def _run(scenario, controller, *, speed_kmh=None, duration=None, seed=None, x0=N
     clip = controller in _PPF_CONTROLLERS and scn.controller.on_breach == "clip"
     h0 = h if h is not None else (1e-4 if method == "dopri5" else 1e-5)
     hmax = math.inf if h_max is None else h_max
-    t0 = time.perf_counter()
-    T, Y, XS, status, t_event, step_index, breach_t, breach_step, worst, counters = \
-        _ig.integrate(_ig.METHODS[method], stops, seg, t_out, X0, float(rtol),
-                      float(atol), float(h0), float(hmax), int(max_steps), clip, kinds,
-                      pp, pr, pc, pw, pd, len(labels))
-    wall = time.perf_counter() - t0
+    args = (_ig.METHODS[method], stops, seg, t_out, X0, float(rtol), float(atol), float(h0),
+            float(hmax), int(max_steps), clip, kinds, pp, pr, pc, pw, pd, len(labels))
+    compile_s = _ig.load_integrate(*args)
+    with _Stopwatch(compile_s) as timing:
+        T, Y, XS, status, t_event, step_index, breach_t, breach_step, worst, counters = \
+            _ig.integrate(*args)
     X_last = XS[:, -1] if XS.shape[1] else None
     completed, message, breach = _stop_report(status, t_event, step_index, worst,
                                               scn, X_last, clip)
@@ -444,7 +474,7 @@ def _run(scenario, controller, *, speed_kmh=None, duration=None, seed=None, x0=N
                 scenario=scn, controller=controller, engine=engine, method=method,
                 completed=completed, message=message, funnel_breach=breach,
                 clipped=bool(clip and breach_step), worst_funnel_ratio=worst,
-                wall_time_s=wall, stats=stats)
+                timing=timing, stats=stats)
 
 
 def _simulate_control(scn, controller, X0, labels, slabels, rtol, atol, output_dt,
@@ -481,8 +511,14 @@ def _simulate_control(scn, controller, X0, labels, slabels, rtol, atol, output_d
         wall.direction = -1
         kw["events"] = [wall]
     ivp = "Radau" if controller in _STIFF_CONTROLLERS else "RK45"
+    # one evaluation of the loop loads every compiled block function first
     t0 = time.perf_counter()
-    with np.errstate(invalid="ignore", divide="ignore"):
+    sys.dynamics(0.0, X0, np.zeros(sys.ninputs))
+    sys.output(0.0, X0, np.zeros(sys.ninputs))
+    if stop_at_wall:
+        _jit_load(_ig.funnel_ratio, 0.0, X0, kinds, pc)
+    timing = _Stopwatch(time.perf_counter() - t0)
+    with timing, np.errstate(invalid="ignore", divide="ignore"):
         try:
             resp = control.input_output_response(
                 sys, T, 0.0, X0, solve_ivp_method=ivp, solve_ivp_kwargs=kw,
@@ -492,7 +528,6 @@ def _simulate_control(scn, controller, X0, labels, slabels, rtol, atol, output_d
                 f"engine='control' stopped: {exc} (a block returned NaN, e.g. the "
                 "reference left the domain of eq. (7)); engine='default' reports "
                 "where and when") from exc
-    wall = time.perf_counter() - t0
     Y = np.atleast_2d(resp.outputs)
     XS = np.atleast_2d(resp.states)
     tt = np.asarray(resp.time)
@@ -532,4 +567,4 @@ def _simulate_control(scn, controller, X0, labels, slabels, rtol, atol, output_d
                 output_labels=labels, state_labels=slabels, scenario=scn,
                 controller=controller, engine="control", method=ivp, completed=completed,
                 message=message, funnel_breach=breach, clipped=False,
-                worst_funnel_ratio=worst, wall_time_s=wall, stats={"rhs_evaluations": None})
+                worst_funnel_ratio=worst, timing=timing, stats={"rhs_evaluations": None})

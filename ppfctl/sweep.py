@@ -25,13 +25,14 @@ import numpy as np
 from .closedloop import CONTROLLERS
 from .metrics import METRIC_NAMES
 from .params import SCENARIOS, paper_scenario
+from .simulate import TIMING_FIELDS
 
 __all__ = ["SweepGrid", "parse_range", "run_one", "run_batch", "sweep",
            "RESULT_METRICS", "read_results"]
 
 #: Per-run result columns after the identifiers and swept parameters.
-RESULT_METRICS = METRIC_NAMES + ("completed", "t_end", "breach_signal", "breach_time",
-                                 "wall_time_s")
+RESULT_METRICS = METRIC_NAMES + ("completed", "t_end", "breach_signal", "breach_time"
+                                 ) + TIMING_FIELDS
 
 
 def parse_range(text: str, name: str, integer: bool = False) -> tuple:
@@ -240,7 +241,8 @@ def run_one(spec: dict) -> dict:
     row.update({k: r[k] for k in METRIC_NAMES})
     fb = r["funnel_breach"] or {}
     row.update(completed=r["completed"], t_end=r["t_end"], breach_signal=fb.get("signal", ""),
-               breach_time=fb.get("time", ""), wall_time_s=r["wall_time_s"])
+               breach_time=fb.get("time", ""))
+    row.update({k: r[k] for k in TIMING_FIELDS})
     for name in attributes:
         row[name] = getattr(result, name)
     return row

@@ -15,7 +15,7 @@ from ppfctl.cli import main
 
 SUMMARY_KEYS = ("rms_acc", "max_deflection", "max_tyre_load_ratio", "rms_force",
                 "max_force", "rms_acc_wk", "vdv", "completed", "t_end", "funnel_breach",
-                "wall_time_s")
+                "engine_time_s", "engine_cpu_time_s", "compile_time_s", "startup_time_s")
 ROW_KEYS = ("speed_kmh", "controller", "paper", "ours", "delta_pct", "status",
             "reason")
 
@@ -189,7 +189,8 @@ def test_simulate_passive_json(capsys):
     assert s["rms_force"] == 0
     assert s["max_force"] == 0
     assert math.isfinite(s["rms_acc"]) and s["rms_acc"] > 0
-    assert s["wall_time_s"] >= 0
+    for key in ("engine_time_s", "engine_cpu_time_s", "compile_time_s", "startup_time_s"):
+        assert s[key] >= 0, key
 
 
 def test_simulate_proposed_bump_breach(capsys):
@@ -236,7 +237,7 @@ def test_simulate_seed(capsys):
     s2 = _run_json(capsys, argv + ["2"])
     s1_again = _run_json(capsys, argv + ["1"])
     assert s1["rms_acc"] != pytest.approx(s2["rms_acc"], rel=1e-6)
-    strip = lambda s: {k: v for k, v in s.items() if k != "wall_time_s"}  # noqa: E731
+    strip = lambda s: {k: v for k, v in s.items() if not k.endswith("time_s")}  # noqa: E731
     assert strip(s1) == strip(s1_again)
     assert strip(s1) != strip(s2)
 

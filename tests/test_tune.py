@@ -287,8 +287,9 @@ def test_params_tuned_and_file_accepted(tmp_path, capsys, command):
                                        "--params", spec, "--json"])
         assert code == 0, err
         outs[spec] = json.loads(out.strip().splitlines()[-1])
-    for v in outs.values():  # simulate's summary carries its wall time
-        v.pop("wall_time_s", None)
+    for v in outs.values():  # simulate's summary carries its timing
+        for k in ("engine_time_s", "engine_cpu_time_s", "compile_time_s", "startup_time_s"):
+            v.pop(k, None)
     assert outs["tuned"] == outs[str(path)]
     assert outs["tuned"] != outs["paper"]
     if command == "verify":  # Theorem 1's lhs is min(delta) rho_10 of the tuned set
