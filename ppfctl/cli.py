@@ -207,6 +207,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="horizon of every run (default: the paper's)")
     r.add_argument("--docs", metavar="DIR",
                    help="also write DIR/reproducibility.md and its figures (the docs page)")
+    r.add_argument("--workers", type=int, metavar="N",
+                   help="processes the runs are simulated on (default: all cores; 1: "
+                        "one after another in this process; the same numbers either way)")
     _params_arg(r)
 
     d = sub.add_parser("degrade", help="how the controllers degrade when sampled, with "
@@ -464,13 +467,16 @@ def _cmd_reproduce(args) -> int:
         targets = list(REPRODUCE_TARGETS)
     if args.seeds < 1:
         raise UsageError(f"--seeds = {args.seeds} is invalid: must be >= 1")
+    if args.workers is not None and args.workers < 1:
+        raise UsageError(f"--workers = {args.workers} is invalid: must be >= 1")
     params = _params(args)
     out = _out_dir(args.out)
     docs = _out_dir(args.docs) if args.docs else None
     bar = tqdm(total=plan(targets, args.seeds), desc="reproduce", unit="step",
                file=sys.stderr, disable=args.json and not sys.stderr.isatty())
     results = reproduce(targets, out, seeds=args.seeds, duration=args.duration,
-                        progress=lambda: bar.update(1), docs_dir=docs, params=params)
+                        progress=lambda: bar.update(1), docs_dir=docs, params=params,
+                        workers=args.workers)
     bar.close()
     path = os.path.join(out, "report.md")
     if args.json:

@@ -5,10 +5,13 @@ The paper's numbers come from ``ppfctl/data/paper_values.json`` and are used
 only in :func:`compare`; every "ours" value is computed by a simulation.
 :func:`reproduce` runs any subset of :data:`TARGETS` and writes ``report.md``,
 ``results.json`` and the figures; runs shared between targets (Table 3's are
-Table 4's and Fig. 4's) are simulated once (:class:`RunCache`).
+Table 4's and Fig. 4's) are simulated once (:class:`RunCache`), on worker
+processes, and only their outcome and the signals a figure draws are kept
+(:class:`RunRecord`).
 """
 from __future__ import annotations
 
+import functools
 import json
 import math
 import os
@@ -19,9 +22,12 @@ from typing import Any, Callable, Iterable, Mapping
 
 import numpy as np
 
-from .simulate import SimulationResult, resolve_scenario, simulate
+from .metrics import METRIC_NAMES
+from .simulate import TIMING_FIELDS, SimulationResult, resolve_scenario, simulate, warm_up
+from .sweep import run_batch
 
 __all__ = ["paper_values", "compare", "MATCH_TOLERANCE_PCT", "TARGETS", "RunCache",
+           "RunRecord",
            "passive_table", "controller_table", "timing_table", "format_table",
            "READINGS", "readings_table", "format_readings", "GAIN_SCALES",
            "gain_sweep", "FAC_GRID", "FAC_LIMITS", "fac_tuning", "fac_sensitivity",
@@ -72,8 +78,75 @@ def compare(paper: float, ours: float | None, reason: str = "") -> dict:
             "reason": reason}
 
 
+class RunRecord:
+    """What the reproduction keeps of one run: its outcome, and the signals a figure draws.
+
+    A full :class:`~ppfctl.simulate.SimulationResult` of a 50 s run holds
+    about 20 MB of outputs and states; a record keeps the attributes the
+    tables read (``controller, scenario, metrics, stats, completed, message,
+    funnel_breach, worst_funnel_ratio, t_end``, ``n_states`` and ``n_samples``)
+    and, for the signals named, ``time`` and ``record[name]`` at full
+    resolution (``time`` is empty when no signal is kept).
+
+    Parameters
+    ----------
+    result : SimulationResult
+        The run.
+    signals : iterable of str
+        Outputs or states to keep.
+    """
+
+    def __init__(self, result: SimulationResult, signals: Iterable[str] = ()) -> None:
+        self.controller = result.controller
+        self.scenario = result.scenario
+        self.metrics = dict(result.metrics)
+        self.stats = dict(result.stats)
+        self.completed = result.completed
+        self.message = result.message
+        self.funnel_breach = result.funnel_breach
+        self.worst_funnel_ratio = result.worst_funnel_ratio
+        self.t_end = result.t_end
+        self.n_states = len(result.state_labels)
+        self.n_samples = int(result.time.size)
+        self.signals = {name: np.array(result[name]) for name in signals}
+        self.time = np.array(result.time) if self.signals else np.zeros(0)
+
+    def __getitem__(self, label: str) -> np.ndarray:
+        """A kept signal by name."""
+        try:
+            return self.signals[label]
+        except KeyError:
+            raise KeyError(f"signal {label!r} was not kept; kept: "
+                           + ", ".join(self.signals)) from None
+
+
+class _Placeholder:
+    """What :meth:`RunCache.get` answers while it only records the runs asked for."""
+
+    controller, scenario, message, funnel_breach = "", None, "", None
+    completed, worst_funnel_ratio, t_end, n_states, n_samples = True, 0.0, 1.0, 1, 1
+    metrics = dict.fromkeys(METRIC_NAMES + TIMING_FIELDS, 1.0)
+    stats = {"rhs_evaluations": 1}
+    time = np.zeros(0)
+
+
+def _record_run(spec: dict) -> dict:
+    """Simulate the run of a :class:`RunCache` key (a worker's task)."""
+    road, controller, speed_kmh, seed, disturbance, ov, duration, options = spec["key"]
+    r = simulate(road, controller, speed_kmh=speed_kmh, seed=seed, duration=duration,
+                 disturbance=disturbance, overrides=dict(ov), **dict(options))
+    return {"index": spec["index"], "key": spec["key"],
+            "record": RunRecord(r, spec["signals"])}
+
+
 class RunCache:
     """Simulations shared between reproduction targets.
+
+    Used in two passes by :func:`reproduce`: after :meth:`start_plan`,
+    :meth:`get` only records the runs asked for; :meth:`fetch_planned` then
+    simulates them on `workers` processes, and the second pass reads them
+    (the same calls, in the same order, whatever order the runs finished in).
+    Without a plan, :meth:`get` simulates in-process on demand.
 
     Parameters
     ----------
@@ -82,47 +155,89 @@ class RunCache:
         road and 10 s for bump and sine).
     progress : callable, optional
         Called once per request (simulated or served from the cache), so a
-        progress bar advances by the plan of :func:`plan`.
+        progress bar advances by the plan of :func:`plan`; a planned run's
+        step is taken when it finishes.
     params : mapping, optional
         Controller overrides of every proposed run (``--params``, e.g.
         :func:`ppfctl.params.preset`); default: the printed sets.
+    workers : int, optional
+        Processes of :meth:`fetch_planned` (:func:`ppfctl.sweep.run_batch`;
+        default 1: in-process).
     """
 
     def __init__(self, duration: float | None = None,
                  progress: Callable[[], None] | None = None,
-                 params: Mapping[str, Any] | None = None) -> None:
+                 params: Mapping[str, Any] | None = None, workers: int | None = 1) -> None:
         self.duration = duration
         self.progress = progress
         self.params = dict(params or {})
+        self.workers = workers
         self._runs: dict = {}
+        self._planned: dict | None = None
+        self._fetched: set = set()
+
+    @property
+    def planning(self) -> bool:
+        """:meth:`get` records requests instead of answering them."""
+        return self._planned is not None
+
+    def start_plan(self) -> None:
+        """Record the runs :meth:`get` is asked for, answering with placeholders."""
+        self._planned = {}
+
+    def fetch_planned(self) -> None:
+        """Simulate the runs recorded since :meth:`start_plan` and end the plan."""
+        planned, self._planned = self._planned or {}, None
+        specs = [{"index": i, "key": k, "signals": tuple(sorted(sig))}
+                 for i, (k, sig) in enumerate(planned.items())
+                 if k not in self._runs or not sig <= set(self._runs[k].signals)]
+
+        def done(_row):
+            if self.progress:
+                self.progress()
+
+        rows = run_batch(specs, workers=self.workers, on_result=done, runner=_record_run)
+        for row in rows:
+            self._runs[row["key"]] = row["record"]
+            self._fetched.add(row["key"])
 
     def get(self, road: str, controller: str, speed_kmh: float | None = None,
             seed: int | None = None, disturbance: bool = False,
-            overrides: Mapping[str, Any] | None = None, **options) -> SimulationResult:
-        """The run of :func:`~ppfctl.simulate.simulate` with these arguments.
+            overrides: Mapping[str, Any] | None = None, signals: Iterable[str] = (),
+            duration: float | None = None, **options) -> RunRecord:
+        """The :class:`RunRecord` of :func:`~ppfctl.simulate.simulate` with these arguments.
 
-        The cache's `params` apply to the proposed controller, under `overrides`.
+        The cache's `params` apply to the proposed controller, under
+        `overrides`; `signals` are kept in the record; `duration` overrides
+        the cache's.
         """
         ov = (self.params if controller == "proposed" else {}) | dict(overrides or {})
-        key = (road, controller, speed_kmh, seed, disturbance,
-               tuple(sorted(ov.items())), tuple(sorted(options.items())))
-        if key not in self._runs:
-            self._runs[key] = simulate(road, controller, speed_kmh=speed_kmh, seed=seed,
-                                       duration=self.duration, disturbance=disturbance,
-                                       overrides=ov, **options)
-        if self.progress:
-            self.progress()
-        return self._runs[key]
+        key = (road, controller, speed_kmh, seed, disturbance, tuple(sorted(ov.items())),
+               self.duration if duration is None else duration,
+               tuple(sorted(options.items())))
+        if self._planned is not None:
+            self._planned.setdefault(key, set()).update(signals)
+            return _Placeholder()
+        rec = self._runs.get(key)
+        if rec is None or not set(signals) <= set(rec.signals):
+            keep = set(signals) | set(rec.signals if rec else ())
+            rec = _record_run({"index": 0, "key": key, "signals": tuple(sorted(keep))})["record"]
+            self._runs[key] = rec
+        elif key in self._fetched:  # its progress step was taken when it finished
+            self._fetched.discard(key)
+            return rec
+        self.tick()
+        return rec
 
     def tick(self) -> None:
-        """Advance the progress by one step that is not a simulation."""
-        if self.progress:
+        """Advance the progress by one step that is not a simulation (not while planning)."""
+        if self.progress and self._planned is None:
             self.progress()
 
 
-def _breach_reason(r: SimulationResult) -> str:
+def _breach_reason(r: RunRecord) -> str:
     fb = r.funnel_breach
-    if fb and fb["time"] == 0.0 and not r.time.size:
+    if fb and fb["time"] == 0.0 and not r.n_samples:
         return f"{fb['signal']}(0) violates Theorem 1's initial condition: nothing simulated"
     if fb:
         return (f"{fb['signal']} breached its funnel at t = {fb['time']:.3g} s; "
@@ -130,7 +245,7 @@ def _breach_reason(r: SimulationResult) -> str:
     return "" if r.completed else r.message
 
 
-def _reason(controller: str, r: SimulationResult) -> str:
+def _reason(controller: str, r: RunRecord) -> str:
     """Why a FAC or proposed value differs from the paper (report sections)."""
     if not r.completed:
         return _breach_reason(r) + " (§ Readings)"
@@ -188,7 +303,7 @@ def passive_table(table: str, seeds: Iterable[int] = range(10), seed: int = 0,
     return rows
 
 
-def _run_record(r: SimulationResult) -> dict:
+def _run_record(r: RunRecord) -> dict:
     """What a row says about a run besides its value."""
     fb = r.funnel_breach
     return {"completed": r.completed, "t_end": r.t_end,
@@ -219,33 +334,40 @@ def controller_table(table: str, runs: RunCache, seeds: Iterable[int] = range(10
 
 
 def timing_table(table: str, runs: RunCache, seed: int = 0) -> list[dict]:
-    """Table 4 or 6: wall time per run of the FAC and the proposed controller.
+    """Table 4 or 6: time per run of the FAC and the proposed controller.
 
-    Our times (compiled engine, this machine) are not the paper's MATLAB
-    times, so each row is ``explained``; the comparable figure is the
-    FAC/proposed ratio, per simulated second and per right-hand-side
-    evaluation (a proposed run that breaches ends early), in the
-    ``fac/proposed`` rows beside the paper's ratio.
+    ``ours`` is the run's ``engine_cpu_time_s``: the CPU time of the
+    integration alone, with numba's compiled code already loaded (its
+    compilation or cache load is reported apart, ``compile_time_s`` of
+    :func:`reproduce`). CPU time rather than wall time because the runs of
+    :func:`reproduce` proceed in parallel on worker processes, sharing the
+    cores with each other and with whatever else runs; the wall time of the
+    integration is in ``engine_time_s``. Our times (compiled engine, this
+    machine) are not the paper's MATLAB times, so each row is ``explained``;
+    the comparable figure is the FAC/proposed ratio, per simulated second
+    and per right-hand-side evaluation (a proposed run that breaches ends
+    early), in the ``fac/proposed`` rows beside the paper's ratio.
     """
     if table not in _TIME_TABLES:
         raise ValueError(f"table = {table!r} is invalid: must be 'table4' or 'table6'")
     ref = paper_values()[table]
     dist = _RMS_TABLES[_TIME_TABLES[table]]
     rows = []
-    why = ("compiled engine (numba) on this machine vs the paper's MATLAB; compare "
-           "the FAC/proposed ratio")
+    why = ("CPU time of the compiled engine (numba, loaded beforehand) on this machine "
+           "vs the paper's MATLAB; compare the FAC/proposed ratio")
     for i, v in enumerate(ref[_SPEEDS_KEY]):
         cost = {}
         for ctrl in ("fac", "proposed"):
             r = runs.get("random", ctrl, v, seed, dist)
-            wall = r.metrics["wall_time_s"]
+            cpu = r.metrics["engine_cpu_time_s"]
             span = max(r.t_end, 1e-12)
             nfev = r.stats.get("rhs_evaluations") or 0
-            cost[ctrl] = (wall / span, wall / nfev if nfev else math.nan, len(r.state_labels))
+            cost[ctrl] = (cpu / span, cpu / nfev if nfev else math.nan, r.n_states)
             rows.append({"speed_kmh": v, "controller": ctrl}
-                        | compare(ref[ctrl][i], wall, why)
-                        | {"simulated_s": r.t_end, "s_per_simulated_s": wall / span,
-                           "rhs_evaluations": nfev, "completed": r.completed})
+                        | compare(ref[ctrl][i], cpu, why)
+                        | {"simulated_s": r.t_end, "s_per_simulated_s": cpu / span,
+                           "rhs_evaluations": nfev, "completed": r.completed,
+                           "engine_time_s": r.metrics["engine_time_s"]})
         paper_ratio = ref["fac"][i] / ref["proposed"][i]
         ratio = cost["fac"][0] / cost["proposed"][0]
         rows.append({"speed_kmh": v, "controller": "fac/proposed"}
@@ -305,6 +427,11 @@ READINGS = (
 
 def _stability(overrides: Mapping[str, Any], controller: str = "proposed") -> tuple:
     """``(max Re lambda, its frequency [Hz], damping ratio)`` of the loop linearised at rest."""
+    return _stability_of(tuple(sorted(overrides.items())), controller)
+
+
+@functools.lru_cache(maxsize=None)  # reproduce's planning pass asks for them too
+def _stability_of(overrides: tuple, controller: str) -> tuple:
     from .verify import least_stable_mode
 
     ev, _ = least_stable_mode(controller, resolve_scenario("random", overrides=dict(overrides)))
@@ -410,27 +537,28 @@ _FAC_TUNE = {"speed_kmh": 100.0, "seed": 1, "duration": 20.0}
 
 def fac_tuning(grid: Mapping[str, Iterable] = FAC_GRID,
                progress: Callable[[], None] | None = None,
-               duration: float = _FAC_TUNE["duration"]) -> list[dict]:
+               duration: float = _FAC_TUNE["duration"],
+               runs: RunCache | None = None) -> list[dict]:
     """Every FAC candidate of `grid` on the tuning road, best first.
 
     The tuning road is the random road at 100 km/h with seed 1 (not the
     reported seed 0) over `duration` (20 s). A candidate is ``feasible`` when
     the run completes within :data:`FAC_LIMITS`; rows are sorted feasible
-    first, then by RMS acceleration.
+    first, then by RMS acceleration. `progress` is called once per candidate
+    (ignored when the runs come from `runs`).
     """
+    runs = runs or RunCache(progress=progress)
     keys = list(grid)
     rows = []
     for values in product(*(grid[k] for k in keys)):
         ov = dict(zip(keys, values))
-        r = simulate("random", "fac", speed_kmh=_FAC_TUNE["speed_kmh"],
-                     seed=_FAC_TUNE["seed"], duration=duration, overrides=ov)
+        r = runs.get("random", "fac", _FAC_TUNE["speed_kmh"], _FAC_TUNE["seed"], False, ov,
+                     duration=duration)
         m = r.metrics
         feasible = r.completed and all(m[k] <= lim for k, lim in FAC_LIMITS.items())
         rows.append(ov | {"rms_acc": m["rms_acc"], "feasible": bool(feasible),
                           "max_tyre_load_ratio": m["max_tyre_load_ratio"],
                           "max_deflection": m["max_deflection"], "max_force": m["max_force"]})
-        if progress:
-            progress()
     return sorted(rows, key=lambda r: (not r["feasible"], r["rms_acc"]))
 
 
@@ -461,8 +589,10 @@ def fac_sensitivity(runs: RunCache, speed_kmh: float = 100.0, seed: int = 0,
     return rows
 
 
-def tracking_limit(result: SimulationResult) -> float:
+def tracking_limit(result: SimulationResult | RunRecord) -> float:
     """RMS of the reference model's absolute acceleration :math:`-(f+g)/M` along a run.
+
+    `result` has the signals ``y1`` and ``y2``.
 
     A controller that tracked the reference perfectly (:math:`z_1 = y_1`)
     would give the sprung mass exactly this acceleration (eq. 8 with
@@ -543,31 +673,42 @@ def mass_sweep(runs: RunCache, masses: Iterable[float] = FIG6_MASSES,
     return rows
 
 
+#: The signals each figure draws (kept in its runs' records).
+_FIGURE_SIGNALS = {"fig4": ("zs_ddot",), "fig5": ("tyre_load_ratio", "z1"),
+                   "fig7": ("x1", "x2", "y1", "z1"), "fig8": ("x1", "x2", "y1", "z1")}
+
+
 def _figures(target: str, runs: RunCache, out_dir: str, seed: int) -> tuple[str, Any]:
-    """Draw one figure target; returns the PNG's name and its data for the JSON."""
+    """Draw one figure target (not while `runs` is planning); returns the PNG's
+    name and its data for the JSON."""
     from . import plotting
 
     path = os.path.join(out_dir, f"{target}.png")
+    signals = _FIGURE_SIGNALS.get(target, ())
     if target in ("fig4", "fig5"):
-        res = [runs.get("random", c, 100.0, seed) for c in _CONTROLLERS3]
+        res = [runs.get("random", c, 100.0, seed, signals=signals) for c in _CONTROLLERS3]
         panels = (("zs_ddot", "sprung acc. [m/s$^2$]"),) if target == "fig4" else \
             (("tyre_load_ratio", "tyre-load ratio"), ("z1", "deflection $z_1$ [m]"))
         title = ("Fig. 4: sprung-mass acceleration, 100 km/h" if target == "fig4" else
                  "Fig. 5: tyre-load ratio and suspension deflection, 100 km/h")
-        plotting.plot_runs(res, list(_CONTROLLERS3), path, title=title, panels=panels)
-        return path, [{"controller": r.controller} | _run_record(r) for r in res]
-    if target == "fig6":
-        rows = mass_sweep(runs, seed=seed)
-        plotting.plot_mass_sweep(rows, path)
-        return path, rows
-    road = "bump" if target == "fig7" else "sine"
-    cases = [("passive", {}, "passive"), ("fac", {}, "FAC"),
-             ("proposed", {}, "proposed (printed set)"),
-             ("proposed", {"controller.ppf2.rho0": 2.0}, "proposed, ρ20 = 2 (IC holds)")]
-    res = [runs.get(road, c, overrides=ov) for c, ov, _ in cases]
-    plotting.plot_tracking(res, [lab for _, _, lab in cases], path,
-                           title=f"Fig. {target[-1]}: {road} road")
-    return path, [{"case": lab} | _run_record(r) for (_, _, lab), r in zip(cases, res)]
+        data = [{"controller": r.controller} | _run_record(r) for r in res]
+        draw = functools.partial(plotting.plot_runs, res, list(_CONTROLLERS3), path,
+                                 title=title, panels=panels)
+    elif target == "fig6":
+        data = mass_sweep(runs, seed=seed)
+        draw = functools.partial(plotting.plot_mass_sweep, data, path)
+    else:
+        road = "bump" if target == "fig7" else "sine"
+        cases = [("passive", {}, "passive"), ("fac", {}, "FAC"),
+                 ("proposed", {}, "proposed (printed set)"),
+                 ("proposed", {"controller.ppf2.rho0": 2.0}, "proposed, ρ20 = 2 (IC holds)")]
+        res = [runs.get(road, c, overrides=ov, signals=signals) for c, ov, _ in cases]
+        data = [{"case": lab} | _run_record(r) for (_, _, lab), r in zip(cases, res)]
+        draw = functools.partial(plotting.plot_tracking, res, [lab for _, _, lab in cases],
+                                 path, title=f"Fig. {target[-1]}: {road} road")
+    if not runs.planning:
+        draw()
+    return path, data
 
 
 # --------------------------------------------------------------------------
@@ -597,7 +738,7 @@ def reproduce(targets: Iterable[str] = ("all",), out_dir: str | os.PathLike = "p
               seeds: int = 10, duration: float | None = None,
               progress: Callable[[], None] | None = None,
               docs_dir: str | os.PathLike | None = None,
-              params: Mapping[str, Any] | None = None) -> dict:
+              params: Mapping[str, Any] | None = None, workers: int | None = None) -> dict:
     """Regenerate Sec. 4: tables, figures, readings, FAC study, report.
 
     Parameters
@@ -619,6 +760,10 @@ def reproduce(targets: Iterable[str] = ("all",), out_dir: str | os.PathLike = "p
         Controller overrides for the proposed runs of the tables and figures
         (``ppfctl reproduce --params tuned``); the readings grid and the gain
         sweep always study the printed set.
+    workers : int, optional
+        Processes the runs are simulated on (default: the usable cores; 1
+        runs them in this process, one after another). The results are the
+        same, bit for bit, but for the measured times.
 
     Returns
     -------
@@ -626,15 +771,48 @@ def reproduce(targets: Iterable[str] = ("all",), out_dir: str | os.PathLike = "p
         The JSON-ready results: per table a list of rows (``speed_kmh,
         controller, paper, ours, delta_pct, status, reason, ...``), per
         figure its data, ``readings``, ``gain_sweep``, ``fac_tuning``,
-        ``fac_sensitivity`` and ``conclusion``.
+        ``fac_sensitivity``, ``conclusion`` and ``compile_time_s`` (per
+        controller, numba's compilation or cache load of its engine, paid
+        once in this process before any run; the worker processes are forked
+        after it and time warm code).
+
+    Notes
+    -----
+    Two passes over the targets: the first only collects the runs they ask
+    for (and the linearisations, computed then), which are simulated on
+    `workers` processes (:func:`ppfctl.sweep.run_batch`); the second builds
+    the tables and figures from them in target order. Only each run's
+    :class:`RunRecord` is kept.
     """
     targets = _check_targets(targets)
     if not (isinstance(seeds, (int, np.integer)) and seeds >= 1):
         raise ValueError(f"seeds = {seeds!r} is invalid: must be an integer >= 1")
     out_dir = os.fspath(out_dir)
     os.makedirs(out_dir, exist_ok=True)
-    runs = RunCache(duration, progress, params)
-    seed = 0
+    compile_s = warm_up()
+    runs = RunCache(duration, progress, params, workers)
+    # readings are one-factor changes of the printed set, whatever --params says
+    printed = RunCache(duration, progress, workers=workers) if params else runs
+    for cache in {id(runs): runs, id(printed): printed}.values():
+        cache.start_plan()
+    _build(targets, runs, printed, seeds, out_dir, duration)
+    for cache in {id(runs): runs, id(printed): printed}.values():
+        cache.fetch_planned()
+    results, figures = _build(targets, runs, printed, seeds, out_dir, duration)
+    results["compile_time_s"] = compile_s
+    if params:
+        results["params"] = dict(params)
+    results["conclusion"] = conclusion(results)
+    write_report(out_dir, results, figures)
+    if docs_dir is not None:
+        write_report(docs_dir, results, figures, name="reproducibility.md",
+                     fig_dir="reproduction", write_json=False)
+    return results
+
+
+def _build(targets: list[str], runs: RunCache, printed: RunCache, seeds: int, out_dir: str,
+           duration: float | None, seed: int = 0) -> tuple[dict, dict]:
+    """The results and figures of `targets` from `runs` (`printed`: the readings')."""
     results: dict = {}
     figures: dict = {}
     for t in targets:
@@ -645,25 +823,17 @@ def reproduce(targets: Iterable[str] = ("all",), out_dir: str | os.PathLike = "p
         elif t.startswith("fig"):
             figures[t], results[t] = _figures(t, runs, out_dir, seed)
         elif t == "readings":
-            # readings are one-factor changes of the printed set, whatever --params says
-            results["readings"] = readings_table(
-                runs=RunCache(duration, progress) if params else runs)
+            results["readings"] = readings_table(runs=printed)
             results["gain_sweep"] = gain_sweep(progress=runs.tick)
         elif t == "fac":
             results["fac_tuning"] = fac_tuning(
-                progress=runs.tick, duration=min(duration or math.inf, _FAC_TUNE["duration"]))
+                runs=runs, duration=min(duration or math.inf, _FAC_TUNE["duration"]))
             results["fac_sensitivity"] = fac_sensitivity(runs)
-            fac = runs.get("random", "fac", 100.0, seed)
-            results["fac_limit"] = {"reference_rms": tracking_limit(fac),
-                                    "fac_rms": fac.metrics["rms_acc"]}
-    if params:
-        results["params"] = dict(params)
-    results["conclusion"] = conclusion(results)
-    write_report(out_dir, results, figures)
-    if docs_dir is not None:
-        write_report(docs_dir, results, figures, name="reproducibility.md",
-                     fig_dir="reproduction", write_json=False)
-    return results
+            fac = runs.get("random", "fac", 100.0, seed, signals=("y1", "y2"))
+            if not runs.planning:
+                results["fac_limit"] = {"reference_rms": tracking_limit(fac),
+                                        "fac_rms": fac.metrics["rms_acc"]}
+    return results, figures
 
 
 def conclusion(results: Mapping[str, Any]) -> list[str]:

@@ -396,6 +396,35 @@ def simulate(scenario: Scenario | str = "random", controller: str = "proposed", 
     return run if isinstance(run, SimulationResult) else SimulationResult(**run)
 
 
+def warm_up(controllers: tuple = ("passive", "proposed", "fac")) -> dict:
+    """Load the compiled engine of each controller's runs; the seconds each took.
+
+    One run of a single output step per controller loads the entry points of
+    :func:`ppfctl.integrators.integrate` its runs use (numba's compilation
+    the first time, a cache load after), so that the runs after it, and the
+    processes forked after it, time warm code.
+
+    Parameters
+    ----------
+    controllers : tuple of str
+        Controllers whose default runs are warmed, in order (a controller
+        sharing an entry point with an earlier one takes about 0 s).
+
+    Returns
+    -------
+    dict
+        Controller -> ``compile_time_s`` of its warm-up run.
+
+    Examples
+    --------
+    >>> from ppfctl.simulate import warm_up
+    >>> warm_up(("passive",))["passive"] >= 0.0
+    True
+    """
+    return {c: simulate("random", c, duration=1e-3).metrics["compile_time_s"]
+            for c in controllers}
+
+
 def simulate_summary(scenario: Scenario | str = "random", controller: str = "proposed",
                      **kwargs) -> dict:
     """``simulate(scenario, controller, **kwargs).summary()``, without keeping
