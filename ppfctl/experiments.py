@@ -979,6 +979,14 @@ def write_report(out_dir: str | os.PathLike, results: Mapping[str, Any],
         if t in results and t in published:
             parts.append(format_table(t, results[t]) if t in _RMS_TABLES
                          else _format_timing(t, results[t]))
+    if any(t in results for t in _TIME_TABLES) and results.get("compile_time_s"):
+        parts += ["Times of Tables 4 and 6: CPU time of the integration alone, numba's "
+                  "code already loaded (the runs proceed in parallel, so wall time would "
+                  "count the other processes on the cores). Compilation or cache load, "
+                  "once per process before any run: " + ", ".join(
+                      f"{c} {v:.3g} s" for c, v in results["compile_time_s"].items())
+                  + " (a controller sharing an earlier one's compiled engine takes ~0 s).",
+                  ""]
     figures = figures or {}
     if figures:
         parts += ["## Figures", ""]

@@ -254,15 +254,17 @@ def _control_stepper(scn, rtol, atol, h_max, output_dt, ts):
 
 
 def _controller_kernel(controller: str, scn: Scenario, pc: np.ndarray
-                       ) -> tuple[int, Callable]:
-    """The number of controller outputs and ``law(t, measured, w, dw)``.
+                       ) -> tuple[int, Callable, Callable]:
+    """The number of controller outputs, ``law(t, measured, w, dw)`` and ``load``.
 
     ``law`` returns the controller's outputs (``u`` first, in the order of its
     block's outputs) at one sample and, for the FACs, writes the weights' rate
-    into ``dw``.
+    into ``dw``; ``load(t, measured, w, dw)`` loads the compiled code ``law``
+    runs and returns the seconds it took (:func:`ppfctl._jit.load`).
     """
     if controller == "proposed":
-        return 12, lambda t, m, w, dw: proposed_law(t, m, pc)
+        return (12, lambda t, m, w, dw: proposed_law(t, m, pc),
+                lambda t, m, w, dw: _jit_load(proposed_law, t, m, pc))
     if controller in ("fac", "fac-ppf"):
         n_out = 5 if controller == "fac-ppf" else 4
         phi = np.empty(fac_nstates(scn.fac.n_sets))
@@ -270,8 +272,12 @@ def _controller_kernel(controller: str, scn: Scenario, pc: np.ndarray
         def fac(t, m, w, dw):
             fac_update_into(dw, t, w, m, pc, phi)
             return fac_law(t, m, w, pc, phi)[:n_out]
-        return n_out, fac
-    return 1, lambda t, m, w, dw: (0.0,)
+
+        def load(t, m, w, dw):
+            return (_jit_load(fac_update_into, dw, t, w, m, pc, phi)
+                    + _jit_load(fac_law, t, m, w, pc, phi))
+        return n_out, fac, load
+    return 1, lambda t, m, w, dw: (0.0,), lambda t, m, w, dw: 0.0
 
 
 def simulate_sampled(scn: Scenario, controller: str = "proposed", *,
@@ -336,7 +342,7 @@ def simulate_sampled(scn: Scenario, controller: str = "proposed", *,
     else:
         t_out, step = _default_stepper(scn, params, method, rtol, atol, h,
                                        h_max, max_steps, output_dt, ts)
-    n_out, law = _controller_kernel(controller, scn, pc)
+    n_out, law, load_law = _controller_kernel(controller, scn, pc)
     nw = fac_nstates(scn.fac.n_sets) if controller in ("fac", "fac-ppf") else 0
     w = np.zeros(nw)  # no prior knowledge of the nonlinearity, as continuous
     dw = np.zeros(nw)
@@ -362,13 +368,10 @@ def simulate_sampled(scn: Scenario, controller: str = "proposed", *,
     counters = np.zeros(3, dtype=np.int64)
     X_last = None
     n_done = 0
-    # load the compiled kernels (one law evaluation on scratch copies) before timing
-    t0 = time.perf_counter()
-    measured[:] = X[:6]
-    law(float(ts[0]), measured, w.copy(), dw.copy())
-    compile_s = (time.perf_counter() - t0 + step(0, X, held, load=True)
-                 + _jit_load(_ig.funnel_ratio, float(ts[0]), measured, kinds_c, pc)
-                 + _jit_load(held_force, float(ts[0]), held))
+    t = float(ts[0])
+    compile_s = (load_law(t, measured, w, dw) + step(0, X, held, load=True)
+                 + _jit_load(_ig.funnel_ratio, t, measured, kinds_c, pc)
+                 + _jit_load(held_force, t, held))
     with _Stopwatch(compile_s) as timing:
         for k in range(n_samples):
             t = float(ts[k])

@@ -59,7 +59,8 @@ class SimulationResult(control.TimeResponseData):
         processes sharing the cores); ``compile_time_s``, numba's compilation
         or cache load of the engine's entry points paid by this run before
         the integration started (0 when an earlier run of the process loaded
-        them). Neither covers Python's start-up or the imports.
+        them; with ``engine="control"``, one evaluation of the loop, which
+        loads its blocks). None covers Python's start-up or the imports.
     completed : bool
         The run reached the requested duration (SciPy's ``success``).
     funnel_breach : dict or None

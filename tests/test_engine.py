@@ -217,3 +217,43 @@ def test_road_driven_reference_rejects_a_file_road():
     scn = _file_scenario()
     with pytest.raises(ValueError, match="reference.base"):
         dataclasses.replace(scn, reference=dataclasses.replace(scn.reference, base="road"))
+
+
+@pytest.mark.parametrize("controller, overrides", [
+    ("passive", {}), ("fac", {}), ("proposed", {}),
+    ("passive", {"actuator.period": 1e-3}),   # the sampled path
+])
+def test_timing_fields_split_compile_from_engine(controller, overrides):
+    """Each run reports its engine time and its compile/load apart; a second run of the
+    same path in the process loads nothing (numba's code is already in memory)."""
+    from ppfctl.simulate import TIMING_FIELDS
+
+    kw = dict(duration=0.05, overrides=overrides)
+    first = ppfctl.simulate("random", controller, **kw)
+    again = ppfctl.simulate("random", controller, **kw)
+    for r in (first, again):
+        assert set(TIMING_FIELDS) <= set(r.metrics)
+        assert all(r.metrics[k] >= 0.0 for k in TIMING_FIELDS)
+        assert set(TIMING_FIELDS) <= set(r.summary())
+    assert again.metrics["compile_time_s"] == 0.0
+    assert again.metrics["rms_acc"] == first.metrics["rms_acc"]
+
+
+def test_timing_fields_documented():
+    """Every timing field is explained where the metrics are documented."""
+    from ppfctl.cli import _cmd_simulate
+    from ppfctl.simulate import TIMING_FIELDS, SimulationResult
+
+    for k in TIMING_FIELDS:
+        assert f"``{k}``" in SimulationResult.__doc__, k
+    assert "``startup_time_s``" in _cmd_simulate.__doc__
+
+
+def test_jit_load_is_free_when_loaded():
+    """ppfctl._jit.load compiles a signature once; the same types again cost nothing."""
+    from ppfctl._jit import load
+    from ppfctl.integrators import funnel_ratio
+
+    args = (0.0, np.zeros(12), np.array([0, 1], dtype=np.int64), np.zeros(40))
+    load(funnel_ratio, *args)
+    assert load(funnel_ratio, *args) == 0.0

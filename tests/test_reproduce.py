@@ -108,3 +108,60 @@ def test_reproduce_rejects_bad_targets(tmp_path):
     with pytest.raises(ValueError, match="seeds = 0 is invalid"):
         reproduce(["table3"], tmp_path / "x", seeds=0)
     assert not (tmp_path / "x").exists()
+
+
+def _without_times(obj):
+    """`obj` without the measured times (a run's timing differs from run to run)."""
+    if isinstance(obj, dict):
+        return {k: _without_times(v) for k, v in obj.items() if not k.endswith("time_s")}
+    if isinstance(obj, list):
+        return [_without_times(v) for v in obj]
+    return obj
+
+
+def test_reproduce_parallel_equals_serial(tmp_path):
+    """The runs simulated on two worker processes give results.json identical, number
+    for number, to the runs one after another in-process (but for the times, and
+    Table 4's values, which are times)."""
+    import json
+
+    from ppfctl.experiments import reproduce
+
+    targets = ["table3", "table4", "fig6", "fig7"]
+    out = {}
+    for workers in (1, 2):
+        reproduce(targets, tmp_path / str(workers), seeds=2, duration=0.2, workers=workers)
+        out[workers] = json.loads((tmp_path / str(workers) / "results.json").read_text())
+    for res in out.values():
+        for r in res["table4"]:
+            for k in ("ours", "delta_pct", "status", "s_per_simulated_s",
+                      "per_evaluation_ratio"):
+                r.pop(k, None)
+    assert _without_times(out[1]) == _without_times(out[2])
+    assert out[1]["fig6"] and out[1]["table3"][0]["ours"] > 0
+
+
+def test_reproduce_reports_compile_time_and_engine_time(tmp_path):
+    """Table 4's rows carry the engine's wall time beside its CPU time (``ours``); the
+    compile/load of each controller's engine is reported apart, and a worker starts warm."""
+    from ppfctl.experiments import reproduce
+
+    res = reproduce(["table4"], tmp_path, seeds=1, duration=0.2, workers=1)
+    assert set(res["compile_time_s"]) == {"passive", "proposed", "fac"}
+    assert all(v >= 0.0 for v in res["compile_time_s"].values())
+    runs = [r for r in res["table4"] if r["controller"] != "fac/proposed"]
+    assert all(r["engine_time_s"] >= 0.0 and r["ours"] >= 0.0 for r in runs)
+    assert "compile" in (tmp_path / "report.md").read_text()
+
+
+def test_run_record_keeps_only_the_signals_asked_for():
+    """A cached run holds its outcome and the named signals, not the whole response."""
+    from ppfctl.experiments import RunCache
+
+    runs = RunCache(duration=0.1)
+    rec = runs.get("random", "passive", signals=("zs_ddot",))
+    assert rec.time.size == rec["zs_ddot"].size == rec.n_samples == 101
+    with pytest.raises(KeyError, match="'z1' was not kept"):
+        rec["z1"]
+    assert runs.get("random", "passive", signals=("z1",))["z1"].size == 101
+    assert runs.get("random", "passive").metrics["rms_acc"] == rec.metrics["rms_acc"]
