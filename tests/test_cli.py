@@ -274,7 +274,7 @@ def test_reproduce_table3_json(capsys, tmp_path):
                                        "--duration", "2", "--out", str(out), "--json"])
     assert rc == 0, stderr
     tables = json.loads(stdout)
-    assert list(tables) == ["table3", "conclusion"]
+    assert list(tables) == ["table3", "compile_time_s", "conclusion"]
     rows = tables["table3"]
     assert [r["controller"] for r in rows] == ["passive"] * 4 + ["fac"] * 4 + ["proposed"] * 4
     for row in rows:
