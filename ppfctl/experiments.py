@@ -678,9 +678,10 @@ _FIGURE_SIGNALS = {"fig4": ("zs_ddot",), "fig5": ("tyre_load_ratio", "z1"),
                    "fig7": ("x1", "x2", "y1", "z1"), "fig8": ("x1", "x2", "y1", "z1")}
 
 
-def _figures(target: str, runs: RunCache, out_dir: str, seed: int) -> tuple[str, Any]:
-    """Draw one figure target (not while `runs` is planning); returns the PNG's
-    name and its data for the JSON."""
+def _figures(target: str, runs: RunCache, out_dir: str, seed: int
+             ) -> tuple[str, Any, Callable[[], Any]]:
+    """One figure target: the PNG's name, its data for the JSON and the call
+    that draws it (a picklable partial, for a worker process)."""
     from . import plotting
 
     path = os.path.join(out_dir, f"{target}.png")
@@ -706,9 +707,13 @@ def _figures(target: str, runs: RunCache, out_dir: str, seed: int) -> tuple[str,
         data = [{"case": lab} | _run_record(r) for (_, _, lab), r in zip(cases, res)]
         draw = functools.partial(plotting.plot_tracking, res, [lab for _, _, lab in cases],
                                  path, title=f"Fig. {target[-1]}: {road} road")
-    if not runs.planning:
-        draw()
-    return path, data
+    return path, data, draw
+
+
+def _draw(spec: dict) -> dict:
+    """Draw one figure of :func:`_figures` (a worker's task)."""
+    spec["draw"]()
+    return {}
 
 
 # --------------------------------------------------------------------------
@@ -798,7 +803,8 @@ def reproduce(targets: Iterable[str] = ("all",), out_dir: str | os.PathLike = "p
     _build(targets, runs, printed, seeds, out_dir, duration)
     for cache in {id(runs): runs, id(printed): printed}.values():
         cache.fetch_planned()
-    results, figures = _build(targets, runs, printed, seeds, out_dir, duration)
+    results, figures, draws = _build(targets, runs, printed, seeds, out_dir, duration)
+    run_batch([{"draw": d} for d in draws], workers=workers, runner=_draw)
     results["compile_time_s"] = compile_s
     if params:
         results["params"] = dict(params)
@@ -811,17 +817,20 @@ def reproduce(targets: Iterable[str] = ("all",), out_dir: str | os.PathLike = "p
 
 
 def _build(targets: list[str], runs: RunCache, printed: RunCache, seeds: int, out_dir: str,
-           duration: float | None, seed: int = 0) -> tuple[dict, dict]:
-    """The results and figures of `targets` from `runs` (`printed`: the readings')."""
+           duration: float | None, seed: int = 0) -> tuple[dict, dict, list]:
+    """The results, figure paths and figure-drawing calls of `targets` from `runs`
+    (`printed`: the readings')."""
     results: dict = {}
     figures: dict = {}
+    draws: list = []
     for t in targets:
         if t in _RMS_TABLES:
             results[t] = controller_table(t, runs, range(seeds), seed)
         elif t in _TIME_TABLES:
             results[t] = timing_table(t, runs, seed)
         elif t.startswith("fig"):
-            figures[t], results[t] = _figures(t, runs, out_dir, seed)
+            figures[t], results[t], draw = _figures(t, runs, out_dir, seed)
+            draws.append(draw)
         elif t == "readings":
             results["readings"] = readings_table(runs=printed)
             results["gain_sweep"] = gain_sweep(progress=runs.tick)
@@ -833,7 +842,7 @@ def _build(targets: list[str], runs: RunCache, printed: RunCache, seeds: int, ou
             if not runs.planning:
                 results["fac_limit"] = {"reference_rms": tracking_limit(fac),
                                         "fac_rms": fac.metrics["rms_acc"]}
-    return results, figures
+    return results, figures, draws
 
 
 def conclusion(results: Mapping[str, Any]) -> list[str]:
