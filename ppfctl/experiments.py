@@ -130,6 +130,19 @@ class _Placeholder:
     time = np.zeros(0)
 
 
+#: Rough CPU cost of one simulated second per controller (FAC with its default 5 sets).
+_COST_PER_S = {"passive": 0.001, "proposed": 0.02, "fac": 0.05, "fac-ppf": 0.05}
+
+
+def _expected_cost(key: tuple) -> float:
+    """A run's expected cost, only to order the runs (the FAC's grows with its rules)."""
+    road, controller, _, _, _, ov, duration, _ = key
+    n_sets = dict(ov).get("fac.n_sets", 5)
+    horizon = duration or (50.0 if road == "random" else 10.0)
+    return horizon * _COST_PER_S.get(controller, 0.05) * (
+        (n_sets / 5) ** 2 if controller.startswith("fac") else 1.0)
+
+
 def _record_run(spec: dict) -> dict:
     """Simulate the run of a :class:`RunCache` key (a worker's task)."""
     road, controller, speed_kmh, seed, disturbance, ov, duration, options = spec["key"]
@@ -191,6 +204,8 @@ class RunCache:
         specs = [{"index": i, "key": k, "signals": tuple(sorted(sig))}
                  for i, (k, sig) in enumerate(planned.items())
                  if k not in self._runs or not sig <= set(self._runs[k].signals)]
+        # longest first, so that no long run is left alone at the end
+        specs.sort(key=lambda s: -_expected_cost(s["key"]))
 
         def done(_row):
             if self.progress:
