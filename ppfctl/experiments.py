@@ -148,8 +148,7 @@ def _record_run(spec: dict) -> dict:
     road, controller, speed_kmh, seed, disturbance, ov, duration, options = spec["key"]
     r = simulate(road, controller, speed_kmh=speed_kmh, seed=seed, duration=duration,
                  disturbance=disturbance, overrides=dict(ov), **dict(options))
-    return {"index": spec["index"], "key": spec["key"],
-            "record": RunRecord(r, spec["signals"])}
+    return {"key": spec["key"], "record": RunRecord(r, spec["signals"])}
 
 
 class RunCache:
@@ -201,8 +200,7 @@ class RunCache:
     def fetch_planned(self) -> None:
         """Simulate the runs recorded since :meth:`start_plan` and end the plan."""
         planned, self._planned = self._planned or {}, None
-        specs = [{"index": i, "key": k, "signals": tuple(sorted(sig))}
-                 for i, (k, sig) in enumerate(planned.items())
+        specs = [{"key": k, "signals": tuple(sorted(sig))} for k, sig in planned.items()
                  if k not in self._runs or not sig <= set(self._runs[k].signals)]
         # longest first, so that no long run is left alone at the end
         specs.sort(key=lambda s: -_expected_cost(s["key"]))
@@ -236,7 +234,7 @@ class RunCache:
         rec = self._runs.get(key)
         if rec is None or not set(signals) <= set(rec.signals):
             keep = set(signals) | set(rec.signals if rec else ())
-            rec = _record_run({"index": 0, "key": key, "signals": tuple(sorted(keep))})["record"]
+            rec = _record_run({"key": key, "signals": tuple(sorted(keep))})["record"]
             self._runs[key] = rec
         elif key in self._fetched:  # its progress step was taken when it finished
             self._fetched.discard(key)
@@ -813,10 +811,11 @@ def reproduce(targets: Iterable[str] = ("all",), out_dir: str | os.PathLike = "p
     runs = RunCache(duration, progress, params, workers)
     # readings are one-factor changes of the printed set, whatever --params says
     printed = RunCache(duration, progress, workers=workers) if params else runs
-    for cache in {id(runs): runs, id(printed): printed}.values():
+    caches = [runs] if printed is runs else [runs, printed]
+    for cache in caches:
         cache.start_plan()
     _build(targets, runs, printed, seeds, out_dir, duration)
-    for cache in {id(runs): runs, id(printed): printed}.values():
+    for cache in caches:
         cache.fetch_planned()
     results, figures, draws = _build(targets, runs, printed, seeds, out_dir, duration)
     run_batch([{"draw": d} for d in draws], workers=workers, runner=_draw)
