@@ -158,7 +158,10 @@ class RunCache:
     :meth:`get` only records the runs asked for; :meth:`fetch_planned` then
     simulates them on `workers` processes, and the second pass reads them
     (the same calls, in the same order, whatever order the runs finished in).
-    Without a plan, :meth:`get` simulates in-process on demand.
+    Runs asked for with ``timed=True`` (those whose time is reported) are
+    simulated afterwards, in this process, one after another, while no other
+    run of the cache proceeds. Without a plan, :meth:`get` simulates
+    in-process on demand.
 
     Parameters
     ----------
@@ -186,6 +189,7 @@ class RunCache:
         self.workers = workers
         self._runs: dict = {}
         self._planned: dict | None = None
+        self._timed: set = set()
         self._fetched: set = set()
 
     @property
@@ -198,31 +202,37 @@ class RunCache:
         self._planned = {}
 
     def fetch_planned(self) -> None:
-        """Simulate the runs recorded since :meth:`start_plan` and end the plan."""
+        """Simulate the runs recorded since :meth:`start_plan` and end the plan.
+
+        The timed runs come last, in this process, after the worker processes
+        have finished (their times are not shared with other runs).
+        """
         planned, self._planned = self._planned or {}, None
         specs = [{"key": k, "signals": tuple(sorted(sig))} for k, sig in planned.items()
                  if k not in self._runs or not sig <= set(self._runs[k].signals)]
         # longest first, so that no long run is left alone at the end
-        specs.sort(key=lambda s: -_expected_cost(s["key"]))
+        batch = sorted((s for s in specs if s["key"] not in self._timed),
+                       key=lambda s: -_expected_cost(s["key"]))
+        timed = [s for s in specs if s["key"] in self._timed]
 
-        def done(_row):
+        def take(row):
+            self._runs[row["key"]] = row["record"]
+            self._fetched.add(row["key"])
             if self.progress:
                 self.progress()
 
-        rows = run_batch(specs, workers=self.workers, on_result=done, runner=_record_run)
-        for row in rows:
-            self._runs[row["key"]] = row["record"]
-            self._fetched.add(row["key"])
+        run_batch(batch, workers=self.workers, on_result=take, runner=_record_run)
+        run_batch(timed, workers=1, on_result=take, runner=_record_run)
 
     def get(self, road: str, controller: str, speed_kmh: float | None = None,
             seed: int | None = None, disturbance: bool = False,
             overrides: Mapping[str, Any] | None = None, signals: Iterable[str] = (),
-            duration: float | None = None, **options) -> RunRecord:
+            duration: float | None = None, timed: bool = False, **options) -> RunRecord:
         """The :class:`RunRecord` of :func:`~ppfctl.simulate.simulate` with these arguments.
 
         The cache's `params` apply to the proposed controller, under
         `overrides`; `signals` are kept in the record; `duration` overrides
-        the cache's.
+        the cache's; a `timed` run of a plan runs alone (:meth:`fetch_planned`).
         """
         ov = (self.params if controller == "proposed" else {}) | dict(overrides or {})
         key = (road, controller, speed_kmh, seed, disturbance, tuple(sorted(ov.items())),
@@ -230,6 +240,8 @@ class RunCache:
                tuple(sorted(options.items())))
         if self._planned is not None:
             self._planned.setdefault(key, set()).update(signals)
+            if timed:
+                self._timed.add(key)
             return _Placeholder()
         rec = self._runs.get(key)
         if rec is None or not set(signals) <= set(rec.signals):
@@ -352,9 +364,11 @@ def timing_table(table: str, runs: RunCache, seed: int = 0) -> list[dict]:
     ``ours`` is the run's ``engine_cpu_time_s``: the CPU time of the
     integration alone, with numba's compiled code already loaded (its
     compilation or cache load is reported apart, ``compile_time_s`` of
-    :func:`reproduce`). CPU time rather than wall time because the runs of
-    :func:`reproduce` proceed in parallel on worker processes, sharing the
-    cores with each other and with whatever else runs; the wall time of the
+    :func:`reproduce`). These runs are asked for as ``timed``: in
+    :func:`reproduce` they run one after another in the main process once
+    the worker processes are done (on a two-core machine, two runs at once
+    were measured 5-30 % slower each, in CPU time too). CPU time rather than wall time, which
+    would count whatever else shares the cores; the wall time of the
     integration is in ``engine_time_s``. Our times (compiled engine, this
     machine) are not the paper's MATLAB times, so each row is ``explained``;
     the comparable figure is the FAC/proposed ratio, per simulated second
@@ -371,7 +385,7 @@ def timing_table(table: str, runs: RunCache, seed: int = 0) -> list[dict]:
     for i, v in enumerate(ref[_SPEEDS_KEY]):
         cost = {}
         for ctrl in ("fac", "proposed"):
-            r = runs.get("random", ctrl, v, seed, dist)
+            r = runs.get("random", ctrl, v, seed, dist, timed=True)
             cpu = r.metrics["engine_cpu_time_s"]
             span = max(r.t_end, 1e-12)
             nfev = r.stats.get("rhs_evaluations") or 0
@@ -798,9 +812,10 @@ def reproduce(targets: Iterable[str] = ("all",), out_dir: str | os.PathLike = "p
     -----
     Two passes over the targets: the first only collects the runs they ask
     for (and the linearisations, computed then), which are simulated on
-    `workers` processes (:func:`ppfctl.sweep.run_batch`); the second builds
-    the tables and figures from them in target order. Only each run's
-    :class:`RunRecord` is kept.
+    `workers` processes (:func:`ppfctl.sweep.run_batch`), but for the runs
+    of Tables 4 and 6, which run afterwards in this process, alone (their
+    times are reported); the second pass builds the tables and figures from
+    them in target order. Only each run's :class:`RunRecord` is kept.
     """
     targets = _check_targets(targets)
     if not (isinstance(seeds, (int, np.integer)) and seeds >= 1):
@@ -1004,8 +1019,9 @@ def write_report(out_dir: str | os.PathLike, results: Mapping[str, Any],
                          else _format_timing(t, results[t]))
     if any(t in results for t in _TIME_TABLES) and results.get("compile_time_s"):
         parts += ["Times of Tables 4 and 6: CPU time of the integration alone, numba's "
-                  "code already loaded (the runs proceed in parallel, so wall time would "
-                  "count the other processes on the cores). Compilation or cache load, "
+                  "code already loaded, each run alone after the parallel runs (the wall "
+                  "time, `engine_time_s` in `results.json`, would count whatever else "
+                  "shares the cores). Compilation or cache load, "
                   "once per process before any run: " + ", ".join(
                       f"{c} {v:.3g} s" for c, v in results["compile_time_s"].items())
                   + " (a controller sharing an earlier one's compiled engine takes ~0 s).",
