@@ -77,7 +77,7 @@ scn = dataclasses.replace(ppfctl.paper_scenario("random"), name="my car", plant=
                           road=road, duration=T)
 fast = ppfctl.simulate(scn, "proposed")
 err = np.max(np.abs(resp.outputs[0] - fast["zs_ddot"])) / np.max(np.abs(fast["zs_ddot"]))
-print(f"compiled engine: {fast.message}; {fast.metrics['wall_time_s']:.3f} s")
+print(f"compiled engine: {fast.message}; {fast.metrics['engine_time_s']:.3f} s")
 print(f"largest difference in zs_ddot: {err:.1e} of its peak")
 
 fig, axes = plt.subplots(3, 1, sharex=True, figsize=(7, 6))
