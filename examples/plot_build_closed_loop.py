@@ -76,8 +76,9 @@ print("python-control:", resp.success)
 scn = dataclasses.replace(ppfctl.paper_scenario("random"), name="my car", plant=car,
                           road=road, duration=T)
 fast = ppfctl.simulate(scn, "proposed")
-err = np.max(np.abs(resp.outputs[0] - fast.outputs["zs_ddot"])) / np.max(np.abs(fast.outputs["zs_ddot"]))
-print(f"compiled engine: {fast.message}; {fast.metrics['wall_time_s']:.3f} s")
+zs = fast.outputs["zs_ddot"]
+err = np.max(np.abs(resp.outputs[0] - zs)) / np.max(np.abs(zs))
+print(f"compiled engine: {fast.message}; {fast.metrics['engine_time_s']:.3f} s")
 print(f"largest difference in zs_ddot: {err:.1e} of its peak")
 
 fig, axes = plt.subplots(3, 1, sharex=True, figsize=(7, 6))

@@ -211,6 +211,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="horizon of every run (default: the paper's)")
     r.add_argument("--docs", metavar="DIR",
                    help="also write DIR/reproducibility.md and its figures (the docs page)")
+    r.add_argument("--workers", type=int, metavar="N",
+                   help="processes the runs are simulated on (default: all cores; 1: "
+                        "one after another in this process; the same numbers either way)")
     _params_arg(r)
 
     d = sub.add_parser("degrade", help="how the controllers degrade when sampled, with "
@@ -293,7 +296,26 @@ def _write_timeseries(result, path):
             w.writerow([f"{result.time[k]:.6g}"] + [f"{v:.9g}" for v in result.outputs[:, k]])
 
 
+def _process_age() -> float:
+    """Seconds since this process started (Linux's ``/proc``; NaN elsewhere)."""
+    try:
+        with open("/proc/self/stat") as fh:
+            start_ticks = int(fh.read().rsplit(")", 1)[1].split()[19])
+        with open("/proc/uptime") as fh:
+            uptime = float(fh.read().split()[0])
+    except (OSError, ValueError, IndexError):
+        return math.nan
+    return max(0.0, uptime - start_ticks / os.sysconf("SC_CLK_TCK"))
+
+
 def _cmd_simulate(args) -> int:
+    """``ppfctl simulate``: one run; its summary adds ``startup_time_s``.
+
+    ``startup_time_s`` is the time from the process's start to the run's
+    (interpreter, imports, checks; 10 ms resolution), apart from the run's
+    own ``compile_time_s`` and ``engine_time_s``
+    (:attr:`ppfctl.SimulationResult.metrics`).
+    """
     from .plotting import plot_run
     from .simulate import resolve_scenario, simulate
 
@@ -305,10 +327,11 @@ def _cmd_simulate(args) -> int:
                            overrides=_params(args) | dict(args.set))
     if args.out:
         _out_dir(args.out)
+    startup = _process_age()
     result = simulate(scn, args.controller, engine=args.engine, method=args.method,
                       rtol=args.rtol, atol=args.atol, output_dt=args.output_dt,
                       h=args.step)
-    summary = result.summary()
+    summary = result.summary() | {"startup_time_s": startup}
     if args.out:
         _write_timeseries(result, os.path.join(args.out, "timeseries.csv"))
         if result.time.size:
@@ -454,13 +477,16 @@ def _cmd_reproduce(args) -> int:
         targets = list(REPRODUCE_TARGETS)
     if args.seeds < 1:
         raise UsageError(f"--seeds = {args.seeds} is invalid: must be >= 1")
+    if args.workers is not None and args.workers < 1:
+        raise UsageError(f"--workers = {args.workers} is invalid: must be >= 1")
     params = _params(args)
     out = _out_dir(args.out)
     docs = _out_dir(args.docs) if args.docs else None
     bar = tqdm(total=plan(targets, args.seeds), desc="reproduce", unit="step",
                file=sys.stderr, disable=args.json and not sys.stderr.isatty())
     results = reproduce(targets, out, seeds=args.seeds, duration=args.duration,
-                        progress=lambda: bar.update(1), docs_dir=docs, params=params)
+                        progress=lambda: bar.update(1), docs_dir=docs, params=params,
+                        workers=args.workers)
     bar.close()
     path = os.path.join(out, "report.md")
     if args.json:
