@@ -85,8 +85,9 @@ class RunRecord:
     about 20 MB of outputs and states; a record keeps the attributes the
     tables read (``controller, scenario, metrics, stats, completed, message,
     funnel_breach, worst_funnel_ratio, t_end``, ``n_states`` and ``n_samples``)
-    and, for the signals named, ``time`` and ``record[name]`` at full
-    resolution (``time`` is empty when no signal is kept).
+    and, for the signals named, ``time`` and ``record.outputs[name]`` at full
+    resolution, read by name as a run's own outputs are (``time`` is empty
+    when no signal is kept).
 
     Parameters
     ----------
@@ -108,16 +109,16 @@ class RunRecord:
         self.t_end = result.t_end
         self.n_states = len(result.state_labels)
         self.n_samples = int(result.time.size)
-        self.signals = {name: np.array(result[name]) for name in signals}
-        self.time = np.array(result.time) if self.signals else np.zeros(0)
+        self.outputs = _KeptSignals({name: np.array(result.outputs[name])
+                                     for name in signals})
+        self.time = np.array(result.time) if self.outputs else np.zeros(0)
 
-    def __getitem__(self, label: str) -> np.ndarray:
-        """A kept signal by name."""
-        try:
-            return self.signals[label]
-        except KeyError:
-            raise KeyError(f"signal {label!r} was not kept; kept: "
-                           + ", ".join(self.signals)) from None
+
+class _KeptSignals(dict):
+    """A record's signals by name; asking for one that was not kept says which were."""
+
+    def __missing__(self, label: str):
+        raise KeyError(f"signal {label!r} was not kept; kept: " + ", ".join(self))
 
 
 class _Placeholder:
@@ -209,7 +210,7 @@ class RunCache:
         """
         planned, self._planned = self._planned or {}, None
         specs = [{"key": k, "signals": tuple(sorted(sig))} for k, sig in planned.items()
-                 if k not in self._runs or not sig <= set(self._runs[k].signals)]
+                 if k not in self._runs or not sig <= set(self._runs[k].outputs)]
         # longest first, so that no long run is left alone at the end
         batch = sorted((s for s in specs if s["key"] not in self._timed),
                        key=lambda s: -_expected_cost(s["key"]))
@@ -244,8 +245,8 @@ class RunCache:
                 self._timed.add(key)
             return _Placeholder()
         rec = self._runs.get(key)
-        if rec is None or not set(signals) <= set(rec.signals):
-            keep = set(signals) | set(rec.signals if rec else ())
+        if rec is None or not set(signals) <= set(rec.outputs):
+            keep = set(signals) | set(rec.outputs if rec else ())
             rec = _record_run({"key": key, "signals": tuple(sorted(keep))})["record"]
             self._runs[key] = rec
         elif key in self._fetched:  # its progress step was taken when it finished

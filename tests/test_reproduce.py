@@ -164,8 +164,8 @@ def test_run_record_keeps_only_the_signals_asked_for():
 
     runs = RunCache(duration=0.1)
     rec = runs.get("random", "passive", signals=("zs_ddot",))
-    assert rec.time.size == rec["zs_ddot"].size == rec.n_samples == 101
-    with pytest.raises(KeyError, match="'z1' was not kept"):
-        rec["z1"]
-    assert runs.get("random", "passive", signals=("z1",))["z1"].size == 101
+    assert rec.time.size == rec.outputs["zs_ddot"].size == rec.n_samples == 101
+    with pytest.raises(KeyError, match="'z1' was not kept; kept: zs_ddot"):
+        rec.outputs["z1"]
+    assert runs.get("random", "passive", signals=("z1",)).outputs["z1"].size == 101
     assert runs.get("random", "passive").metrics["rms_acc"] == rec.metrics["rms_acc"]
