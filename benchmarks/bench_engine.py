@@ -31,8 +31,8 @@ CONVERGENCE_METRICS = ("rms_acc", "max_tyre_load_ratio", "max_deflection", "rms_
 
 def single_runs():
     """50 s runs, each with its convergence check: the largest relative change
-    of its metrics when rtol and atol are halved (the speed issue's "converged"
-    means below 0.5 %)."""
+    of its metrics when rtol and atol are halved (a run counts as converged
+    below 0.5 %)."""
     print("\n| run (50 s horizon, random road, seed 0) | rtol | simulated [s] | wall [s] "
           "| x real time | outcome | steps | change at rtol/2 |")
     print("|---|---:|---:|---:|---:|---|---:|---:|")
