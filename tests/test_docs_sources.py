@@ -26,6 +26,7 @@ def product_files() -> list[Path]:
     out = []
     for pattern in ("ppfctl/**/*.py", "ppfctl/data/*.json", "docs/**/*.md", "docs/**/*.rst",
                     "docs/conf.py", "docs/_ext/*.py", "examples/*.py", "tests/*.py",
+                    "benchmarks/*.py", "benchmarks/*.md",
                     "README.md", "setup.cfg"):
         out += [p for p in ROOT.glob(pattern)
                 if not {"_build", "auto_examples", "api"} & set(p.relative_to(ROOT).parts[:2])]
