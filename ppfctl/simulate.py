@@ -396,7 +396,9 @@ def simulate(scenario: Scenario | str = "random", controller: str = "proposed", 
     --------
     >>> import ppfctl
     >>> r = ppfctl.simulate("random", "passive", speed_kmh=20, duration=2.0)
-    >>> sorted(r.metrics)[:3]
+    >>> r.completed, r.method
+    (True, 'dopri5')
+    >>> [k for k in sorted(r.metrics) if k.startswith("max_")]
     ['max_deflection', 'max_force', 'max_tyre_load_ratio']
     """
     run = _run(scenario, controller, speed_kmh=speed_kmh, duration=duration, seed=seed,
