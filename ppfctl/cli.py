@@ -314,7 +314,7 @@ def _cmd_simulate(args) -> int:
     ``startup_time_s`` is the time from the process's start to the run's
     (interpreter, imports, checks; 10 ms resolution), apart from the run's
     own ``compile_time_s`` and ``engine_time_s``
-    (:attr:`ppfctl.SimulationResult.metrics`).
+    (the ``metrics`` of :class:`~ppfctl.simulate.SimulationResult`).
     """
     from .plotting import plot_run
     from .simulate import resolve_scenario, simulate

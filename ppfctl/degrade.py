@@ -161,7 +161,7 @@ def degradation(duration: float = 50.0, speed_kmh: float = 100.0, seed: int = 0,
         ``rms_acc`` (over the simulated span), ``min_funnel_margin``
         (:math:`1 - \\max|\\xi_i|/\\delta_i`; None without funnels; negative
         at a breach), ``max_tyre_load_ratio``, ``max_force``, ``samples``,
-        ``engine_time_s`` (:attr:`ppfctl.SimulationResult.metrics`).
+        ``engine_time_s`` (the ``metrics`` of :class:`~ppfctl.simulate.SimulationResult`).
 
     Examples
     --------
