@@ -59,7 +59,7 @@ _IN = {name: PLANT_INPUTS.index(name) for name in PLANT_INPUTS}
 
 
 def linearised_plant(plant: SuspensionParams) -> control.StateSpace:
-    """The plant block linearised at rest, :func:`control.linearize`.
+    """The plant block linearised at rest, :func:`control.linearize` (central differences).
 
     Parameters
     ----------
@@ -81,8 +81,15 @@ def linearised_plant(plant: SuspensionParams) -> control.StateSpace:
     >>> round(float(lin.D[6, 0]) * 240, 6)     # d zs_ddot / d u = 1 / m_s
     1.0
     """
-    return control.linearize(plant_block(plant), np.zeros(4), np.zeros(4),
-                             copy_names=True, name="plant_lin")
+    car = plant_block(plant)
+    # control.linearize differences one-sidedly, which biases the slopes by the
+    # quadratic terms of eq. (55) (k_s2 eps); the mean of both sides is exact for them
+    plus, minus = (control.linearize(car, np.zeros(4), np.zeros(4), eps=e, copy_names=True)
+                   for e in (1e-6, -1e-6))
+    return control.ss(*(0.5 * (np.asarray(getattr(plus, m)) + np.asarray(getattr(minus, m)))
+                        for m in "ABCD"),
+                      states=PLANT_STATES, inputs=PLANT_INPUTS, outputs=PLANT_OUTPUTS,
+                      name="plant_lin")
 
 
 @dataclass(frozen=True)
@@ -714,7 +721,7 @@ def lqr_response(scenario: Scenario, design: LQRDesign, *, duration: float | Non
         [car, ctrl, zero] + roads, connections=conn, inplist=[],
         outlist=["plant.zs_ddot", "plant.tyre_load_ratio", "plant.z1", "controller.u"],
         outputs=["zs_ddot", "tyre_load_ratio", "z1", "u"],
-        states=list(PLANT_STATES) + ["zr"], name="lqr_loop")
+        states=list(PLANT_STATES) + ["zr"], name="lqr_loop", check_unused=False)
     n = int(math.floor(duration / output_dt + 1e-9))
     T = np.arange(n + 1) * output_dt
     return control.input_output_response(

@@ -1,0 +1,82 @@
+"""The analytic frontier against simulation: the cancelling LQR on the nonlinear car.
+
+    python benchmarks/bench_frontier.py                       # 100 km/h, seeds 0-2, 50 s
+    python benchmarks/bench_frontier.py --speeds 20,40,60,100 --seeds 0,1,2
+
+For one fixed LQR weighting (a point of the frontier near an RMS tyre-load
+ratio of 0.2 at 100 km/h) it simulates the cancelling law on the nonlinear
+car with python-control (``ppfctl.frontier.lqr_response``, slow: minutes per
+50 s run) and prints, per speed, the mean over seeds of each RMS value beside
+:func:`ppfctl.frontier.covariance_metrics`, and the same for the passive car
+(the default engine; the passive car is nonlinear, the analysis linear).
+Also prints the frontier's reductions at RMS tyre-load ratios 0.15 and 0.20
+and at its knee. Accuracy, not timing: the numbers go to the report.
+"""
+import argparse
+
+import numpy as np
+
+import ppfctl
+from ppfctl import frontier as fr
+from ppfctl.metrics import rms
+from ppfctl.params import paper_scenario
+
+WEIGHTS = {"q_acc": 1.0, "q_tyre": 0.0316, "q_defl": 0.1, "r_force": 1e-3}
+SIM_KEYS = {"rms_acc": "zs_ddot", "rms_tyre_load_ratio": "tyre_load_ratio",
+            "rms_deflection": "z1", "rms_force": "u"}
+
+
+def fronts(speeds):
+    print("| speed | passive RMS acc (held / white) | red. @ tyre 0.15 | red. @ 0.20 | knee: tyre, red. |")
+    print("|---:|---:|---:|---:|---|")
+    for v, f in fr.frontier(paper_scenario("random"), speeds=speeds).items():
+        white = fr.covariance_metrics(paper_scenario("random", speed_kmh=v), noise="white")
+        cells = []
+        for x in (0.15, 0.20):
+            try:
+                cells.append(f"{100 * f.reduction(fr.frontier_at(f, x)):.1f} %")
+            except ValueError:
+                cells.append("outside the front")
+        k = fr.knee(f)
+        print(f"| {v:g} | {f.passive['rms_acc']:.4f} / {white['rms_acc']:.4f} | "
+              f"{cells[0]} | {cells[1]} | {f.rms_tyre[k]:.3f}, "
+              f"{100 * f.reduction(f.rms_acc[k]):.1f} % |")
+
+
+def check(speeds, seeds, duration):
+    print(f"\nCancelling LQR {WEIGHTS}, nonlinear car, {duration:g} s, seeds {seeds}")
+    print("| speed | quantity | analytic | simulated (mean) | difference |")
+    print("|---:|---|---:|---:|---:|")
+    for v in speeds:
+        scn = paper_scenario("random", speed_kmh=v)
+        d = fr.lqr_design(scn, cancel=True, **WEIGHTS)
+        ana = fr.covariance_metrics(scn, d)
+        sims = {k: [] for k in SIM_KEYS}
+        for s in seeds:
+            r = fr.lqr_response(scn.with_overrides({"road.seed": s}), d, duration=duration)
+            for k, name in SIM_KEYS.items():
+                sims[k].append(rms(r.outputs[r.output_labels.index(name)], r.time))
+            print(f"  seed {s} at {v:g} km/h: " + ", ".join(
+                f"{k} {sims[k][-1]:.4g}" for k in SIM_KEYS), flush=True)
+        for k in SIM_KEYS:
+            m = float(np.mean(sims[k]))
+            print(f"| {v:g} | {k} | {ana[k]:.4g} | {m:.4g} | {100 * (m / ana[k] - 1):+.1f} % |",
+                  flush=True)
+        pas = fr.covariance_metrics(scn)
+        sim_p = np.mean([ppfctl.simulate("random", "passive", speed_kmh=v, seed=s,
+                                         duration=duration).metrics["rms_acc"] for s in seeds])
+        print(f"| {v:g} | passive rms_acc | {pas['rms_acc']:.4g} | {sim_p:.4g} | "
+              f"{100 * (sim_p / pas['rms_acc'] - 1):+.1f} % |", flush=True)
+
+
+if __name__ == "__main__":
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--speeds", default="100")
+    ap.add_argument("--seeds", default="0,1,2")
+    ap.add_argument("--duration", type=float, default=50.0)
+    ap.add_argument("--no-sim", action="store_true")
+    a = ap.parse_args()
+    speeds = tuple(float(x) for x in a.speeds.split(","))
+    fronts(speeds)
+    if not a.no_sim:
+        check(speeds, tuple(int(x) for x in a.seeds.split(",")), a.duration)
