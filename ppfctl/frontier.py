@@ -35,6 +35,7 @@ not realisable from the plant's sensors, it is a bound, labelled as such.
 """
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -56,6 +57,20 @@ METRICS = ("rms_acc", "rms_tyre_load_ratio", "rms_deflection", "rms_force")
 
 _ROW = {name: PLANT_OUTPUTS.index(name) for name in ("zs_ddot", "tyre_load_ratio", "z1")}
 _IN = {name: PLANT_INPUTS.index(name) for name in PLANT_INPUTS}
+
+
+@functools.lru_cache(maxsize=64)
+def _linear_matrices(plant: SuspensionParams) -> tuple:
+    car = plant_block(plant)
+    # control.linearize differences one-sidedly, which biases the slopes by the
+    # quadratic terms of eq. (55) (k_s2 eps); the mean of both sides is exact for them
+    plus, minus = (control.linearize(car, np.zeros(4), np.zeros(4), eps=e)
+                   for e in (1e-6, -1e-6))
+    out = tuple(0.5 * (np.asarray(getattr(plus, m)) + np.asarray(getattr(minus, m)))
+                for m in "ABCD")
+    for m in out:
+        m.setflags(write=False)
+    return out
 
 
 def linearised_plant(plant: SuspensionParams) -> control.StateSpace:
@@ -81,13 +96,7 @@ def linearised_plant(plant: SuspensionParams) -> control.StateSpace:
     >>> round(float(lin.D[6, 0]) * 240, 6)     # d zs_ddot / d u = 1 / m_s
     1.0
     """
-    car = plant_block(plant)
-    # control.linearize differences one-sidedly, which biases the slopes by the
-    # quadratic terms of eq. (55) (k_s2 eps); the mean of both sides is exact for them
-    plus, minus = (control.linearize(car, np.zeros(4), np.zeros(4), eps=e, copy_names=True)
-                   for e in (1e-6, -1e-6))
-    return control.ss(*(0.5 * (np.asarray(getattr(plus, m)) + np.asarray(getattr(minus, m)))
-                        for m in "ABCD"),
+    return control.ss(*(np.array(m) for m in _linear_matrices(plant)),
                       states=PLANT_STATES, inputs=PLANT_INPUTS, outputs=PLANT_OUTPUTS,
                       name="plant_lin")
 
@@ -209,8 +218,7 @@ def lqr_design(scenario: Scenario, *, q_acc: float = 1.0, q_tyre: float = 1.0,
     if not (math.isfinite(f0) and f0 > 0):
         raise ValueError(f"force_scale = {force_scale!r} is invalid: must be a finite "
                          "number > 0")
-    lin = linearised_plant(p)
-    A, B, C, D = (np.asarray(m, dtype=float) for m in (lin.A, lin.B, lin.C, lin.D))
+    A, B, C, D = (np.array(m) for m in _linear_matrices(p))
     rows = [_ROW["zs_ddot"], _ROW["tyre_load_ratio"], _ROW["z1"]]
     Cz = np.vstack([C[rows], np.zeros((1, 4))])
     Dz = np.concatenate([D[rows, _IN["u"]], [1.0 / f0]])
@@ -248,17 +256,15 @@ def passive_design(scenario: Scenario) -> LQRDesign:
     >>> passive_design(paper_scenario("random")).gains["x1"]
     0.0
     """
-    lin = linearised_plant(scenario.plant)
-    return LQRDesign(K=np.zeros(4), states=PLANT_STATES, weights={},
-                     A=np.asarray(lin.A, dtype=float),
-                     B=np.asarray(lin.B, dtype=float)[:, _IN["u"]], cancel=False)
+    A, B, _, _ = _linear_matrices(scenario.plant)
+    return LQRDesign(K=np.zeros(4), states=PLANT_STATES, weights={}, A=np.array(A),
+                     B=np.array(B[:, _IN["u"]]), cancel=False)
 
 
 def _closed_loop(scenario: Scenario, design: LQRDesign):
     """``(A, B, C, D)`` from the noise omega to (acc, tyre ratio, z1, u); states x1..x4, zr."""
     a, b, _, _ = _road_coefficients(scenario.road)
-    lin = linearised_plant(scenario.plant)
-    A, B, C, D = (np.asarray(m, dtype=float) for m in (lin.A, lin.B, lin.C, lin.D))
+    A, B, C, D = (np.array(m) for m in _linear_matrices(scenario.plant))
     K = np.zeros(5)
     K[:design.K.size] = design.K
     bu, du = B[:, _IN["u"]], D[:, _IN["u"]]
@@ -273,20 +279,31 @@ def _closed_loop(scenario: Scenario, design: LQRDesign):
     return Acl, Bcl, Ccl, Dcl
 
 
-def _held_covariance(A, B, C, D, hold: float, var: float, nodes: int = 8) -> np.ndarray:
+def _held_covariance(A, B, C, D, hold: float, var: float, steps: int | None = None,
+                     nodes: int = 8) -> np.ndarray:
     """Time-averaged output covariance of the loop driven by samples held `hold` s.
 
     Between hold instants the state is :math:`e^{A\\tau}x_k + \\Gamma(\\tau)\\omega_k`
     with :math:`\\Gamma(\\tau) = \\int_0^\\tau e^{As}ds\\,B`; the stationary
     covariance at the instants solves a discrete Lyapunov equation, and the
     average over the interval is integrated by composite Gauss-Legendre (the
-    integrand is smooth; the panels keep :math:`|\\lambda|\\tau` small).
+    integrand is smooth; the panels keep :math:`|\\lambda|\\tau` small). With
+    `steps`, the mean of the covariances of the first `steps` intervals from rest
+    replaces the stationary one (the output covariance is linear in it).
     """
     n, m = A.shape[0], B.shape[1]
     M = np.zeros((n + m, n + m))
     M[:n, :n], M[:n, n:] = A, B
     E = expm(M * hold)
-    P = control.dlyap(E[:n, :n], var * E[:n, n:] @ E[:n, n:].T)
+    Phi_T, Q_T = E[:n, :n], var * E[:n, n:] @ E[:n, n:].T
+    if steps is None:
+        P = control.dlyap(Phi_T, Q_T)
+    else:
+        P, Pk = np.zeros((n, n)), np.zeros((n, n))
+        for _ in range(steps):
+            P += Pk
+            Pk = Phi_T @ Pk @ Phi_T.T + Q_T
+        P /= steps
     panels = max(1, int(math.ceil(hold * np.max(np.abs(np.linalg.eigvals(A))) / 0.5)))
     x, w = roots_legendre(nodes)
     edges = np.linspace(0.0, hold, panels + 1)
@@ -301,7 +318,7 @@ def _held_covariance(A, B, C, D, hold: float, var: float, nodes: int = 8) -> np.
 
 
 def covariance_metrics(scenario: Scenario, design: LQRDesign | None = None, *,
-                       noise: str = "held") -> dict:
+                       noise: str = "held", horizon: float | None = None) -> dict:
     """Stationary RMS values of the linearised closed loop on the road of eq. (56).
 
     Parameters
@@ -319,6 +336,12 @@ def covariance_metrics(scenario: Scenario, design: LQRDesign | None = None, *,
         low-frequency intensity :math:`\\sigma^2 T`, from :func:`control.lyap`.
         The white tyre load leaves out the noise's direct path through
         :math:`c_t \\dot z_r`, whose variance would be infinite.
+    horizon : float, optional
+        Instead of the stationary values, the expected mean squares over
+        ``[0, horizon]`` s from rest (car and road), which is what one simulated
+        run from rest estimates; held noise only. The road's slow mode
+        (:math:`1/a` = 57 s at 100 km/h) is far from stationary after 50 s,
+        which matters for a design that feeds back absolute positions.
 
     Returns
     -------
@@ -341,8 +364,17 @@ def covariance_metrics(scenario: Scenario, design: LQRDesign | None = None, *,
         raise ValueError(f"design with gains {design.gains} is invalid: the linearised "
                          "closed loop is not stable")
     _, _, hold, var = _road_coefficients(scenario.road)
+    steps = None
+    if horizon is not None:
+        if noise != "held":
+            raise ValueError(f"horizon = {horizon!r} with noise = {noise!r} is invalid: "
+                             "a finite horizon needs noise = 'held'")
+        if not (math.isfinite(horizon) and horizon >= hold):
+            raise ValueError(f"horizon = {horizon!r} is invalid: must be a finite number "
+                             f">= hold_time = {hold}")
+        steps = int(round(horizon / hold))
     if noise == "held":
-        S = _held_covariance(A, B, C, D, hold, var)
+        S = _held_covariance(A, B, C, D, hold, var, steps)
     else:
         P = control.lyap(A, var * hold * (B @ B.T))
         S = C @ P @ C.T
@@ -385,12 +417,17 @@ def output_psd(scenario: Scenario, design: LQRDesign | None, f: np.ndarray, *,
         raise ValueError(f"output = {output!r} is invalid: must be one of {', '.join(METRICS)}")
     if noise not in ("held", "white"):
         raise ValueError(f"noise = {noise!r} is invalid: must be 'held' or 'white'")
-    f = np.asarray(f, dtype=float)
+    f = np.atleast_1d(np.asarray(f, dtype=float))
     design = passive_design(scenario) if design is None else design
     A, B, C, D = _closed_loop(scenario, design)
     _, _, hold, var = _road_coefficients(scenario.road)
     i = METRICS.index(output)
-    H = control.ss(A, B, C[i:i + 1], D[i:i + 1])(2j * np.pi * f)
+    H = np.empty(f.size, dtype=complex)
+    for lo in range(0, f.size, 10_000):  # chunks bound the memory of the batched solve
+        fc = f[lo:lo + 10_000]
+        M = 2j * np.pi * fc[:, None, None] * np.eye(A.shape[0]) - A
+        X = np.linalg.solve(M, np.broadcast_to(B, (fc.size,) + B.shape))
+        H[lo:lo + fc.size] = X[:, :, 0] @ C[i] + D[i, 0]
     spectrum = var * hold * (np.sinc(f * hold) ** 2 if noise == "held" else 1.0)
     return 2.0 * np.abs(np.ravel(H)) ** 2 * spectrum
 

@@ -60,7 +60,7 @@ def _linear_loop(design):
     return control.interconnect(
         [car, road, gain], inplist=["road.omega", "plant.w"], inputs=["omega", "w"],
         outlist=["plant.zs_ddot", "plant.tyre_load_ratio", "plant.z1", "gain.u"],
-        outputs=["acc", "tyre", "z1", "u"])
+        outputs=["acc", "tyre", "z1", "u"], check_unused=False)
 
 
 @pytest.mark.parametrize("which", ["passive", "lqr"])
@@ -95,6 +95,19 @@ def test_held_spectrum_integrates_to_the_exact_covariance(design):
         for k in ("rms_acc", "rms_tyre_load_ratio", "rms_deflection"):
             assert held[k] < white[k]
         assert held["rms_acc"] / white["rms_acc"] > 0.9
+
+
+def test_finite_horizon_from_rest(design):
+    """From rest the road's slow mode (1/a = 57 s) is far from stationary after 50 s:
+    little change for the accelerations, a large one for the deflection of a design
+    that feeds back absolute positions; a long horizon tends to the stationary value."""
+    stat = fr.covariance_metrics(SCN, design)
+    short = fr.covariance_metrics(SCN, design, horizon=50.0)
+    long = fr.covariance_metrics(SCN, design, horizon=5000.0)
+    assert short["rms_acc"] == pytest.approx(stat["rms_acc"], rel=0.01)
+    assert short["rms_deflection"] < 0.9 * stat["rms_deflection"]
+    assert short["rms_deflection"] < long["rms_deflection"] < stat["rms_deflection"]
+    assert long["rms_deflection"] == pytest.approx(stat["rms_deflection"], rel=0.02)
 
 
 def test_passive_analytic_against_the_simulated_nonlinear_car():
@@ -187,6 +200,9 @@ def test_invalid_design_raises(kwargs, message):
 @pytest.mark.parametrize("call, message", [
     (lambda: fr.covariance_metrics(SCN, noise="pink"), "noise = 'pink' is invalid"),
     (lambda: fr.output_psd(SCN, None, [1.0], output="vdv"), "output = 'vdv' is invalid"),
+    (lambda: fr.covariance_metrics(SCN, horizon=0.001), "horizon = 0.001 is invalid"),
+    (lambda: fr.covariance_metrics(SCN, noise="white", horizon=50.0),
+     "a finite horizon needs noise = 'held'"),
     (lambda: fr.covariance_metrics(paper_scenario("random", road=BumpRoad())),
      "must be a RandomRoad"),
     (lambda: fr.frontier(SCN, n_points=1), "n_points = 1 is invalid"),
