@@ -2,9 +2,10 @@
 
     python benchmarks/bench_frontier.py                       # 100 km/h, seeds 0-2, 50 s
     python benchmarks/bench_frontier.py --speeds 20,40,60,100 --seeds 0,1,2
+    python benchmarks/bench_frontier.py --no-front --design knee
 
-For one fixed LQR weighting (a point of the frontier near an RMS tyre-load
-ratio of 0.2 at 100 km/h) it simulates the cancelling law on the nonlinear
+For a fixed LQR weighting (``--design``: a point of the frontier near an RMS
+tyre-load ratio of 0.2 at 100 km/h, or its knee) it simulates the cancelling law on the nonlinear
 car with python-control (``ppfctl.frontier.lqr_response``, slow: minutes per
 50 s run) and prints, per speed, the mean over seeds of each RMS value beside
 :func:`ppfctl.frontier.covariance_metrics`, and the same for the passive car
@@ -21,7 +22,9 @@ from ppfctl import frontier as fr
 from ppfctl.metrics import rms
 from ppfctl.params import paper_scenario
 
-WEIGHTS = {"q_acc": 1.0, "q_tyre": 0.0316, "q_defl": 0.1, "r_force": 1e-3}
+#: frontier points at 100 km/h: near an RMS tyre-load ratio of 0.20, and the knee (0.113)
+DESIGNS = {"tyre020": {"q_acc": 1.0, "q_tyre": 0.0316, "q_defl": 0.1, "r_force": 1e-3},
+           "knee": {"q_acc": 1.0, "q_tyre": 0.316, "q_defl": 0.1, "r_force": 0.1}}
 SIM_KEYS = {"rms_acc": "zs_ddot", "rms_tyre_load_ratio": "tyre_load_ratio",
             "rms_deflection": "z1", "rms_force": "u"}
 
@@ -43,14 +46,19 @@ def fronts(speeds):
               f"{100 * f.reduction(f.rms_acc[k]):.1f} % |")
 
 
-def check(speeds, seeds, duration):
-    print(f"\nCancelling LQR {WEIGHTS}, nonlinear car, {duration:g} s, seeds {seeds}")
-    print("| speed | quantity | analytic | simulated (mean) | difference |")
-    print("|---:|---|---:|---:|---:|")
+def check(speeds, seeds, duration, weights):
+    """Simulated means against the stationary analysis and against the mean squares
+    expected over the run from rest (``horizon``): the road's slow mode is far from
+    stationary after 50 s, which the deflection of a position feedback shows."""
+    print(f"\nCancelling LQR {weights}, nonlinear car, {duration:g} s, seeds {seeds}")
+    print("| speed | quantity | stationary | from rest, horizon | simulated (mean) "
+          "| vs stationary | vs from rest |")
+    print("|---:|---|---:|---:|---:|---:|---:|")
     for v in speeds:
         scn = paper_scenario("random", speed_kmh=v)
-        d = fr.lqr_design(scn, cancel=True, **WEIGHTS)
+        d = fr.lqr_design(scn, cancel=True, **weights)
         ana = fr.covariance_metrics(scn, d)
+        rest = fr.covariance_metrics(scn, d, horizon=duration)
         sims = {k: [] for k in SIM_KEYS}
         for s in seeds:
             r = fr.lqr_response(scn.with_overrides({"road.seed": s}), d, duration=duration)
@@ -60,13 +68,16 @@ def check(speeds, seeds, duration):
                 f"{k} {sims[k][-1]:.4g}" for k in SIM_KEYS), flush=True)
         for k in SIM_KEYS:
             m = float(np.mean(sims[k]))
-            print(f"| {v:g} | {k} | {ana[k]:.4g} | {m:.4g} | {100 * (m / ana[k] - 1):+.1f} % |",
+            print(f"| {v:g} | {k} | {ana[k]:.4g} | {rest[k]:.4g} | {m:.4g} | "
+                  f"{100 * (m / ana[k] - 1):+.1f} % | {100 * (m / rest[k] - 1):+.1f} % |",
                   flush=True)
         pas = fr.covariance_metrics(scn)
         sim_p = np.mean([ppfctl.simulate("random", "passive", speed_kmh=v, seed=s,
                                          duration=duration).metrics["rms_acc"] for s in seeds])
-        print(f"| {v:g} | passive rms_acc | {pas['rms_acc']:.4g} | {sim_p:.4g} | "
-              f"{100 * (sim_p / pas['rms_acc'] - 1):+.1f} % |", flush=True)
+        pas_rest = fr.covariance_metrics(scn, horizon=duration)
+        print(f"| {v:g} | passive rms_acc | {pas['rms_acc']:.4g} | {pas_rest['rms_acc']:.4g} | "
+              f"{sim_p:.4g} | {100 * (sim_p / pas['rms_acc'] - 1):+.1f} % | "
+              f"{100 * (sim_p / pas_rest['rms_acc'] - 1):+.1f} % |", flush=True)
 
 
 if __name__ == "__main__":
@@ -74,9 +85,13 @@ if __name__ == "__main__":
     ap.add_argument("--speeds", default="100")
     ap.add_argument("--seeds", default="0,1,2")
     ap.add_argument("--duration", type=float, default=50.0)
+    ap.add_argument("--design", choices=sorted(DESIGNS), default="tyre020")
     ap.add_argument("--no-sim", action="store_true")
+    ap.add_argument("--no-front", action="store_true")
     a = ap.parse_args()
     speeds = tuple(float(x) for x in a.speeds.split(","))
-    fronts(speeds)
+    if not a.no_front:
+        fronts(speeds)
     if not a.no_sim:
-        check(speeds, tuple(int(x) for x in a.seeds.split(",")), a.duration)
+        check(speeds, tuple(int(x) for x in a.seeds.split(",")), a.duration,
+              DESIGNS[a.design])

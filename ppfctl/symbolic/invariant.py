@@ -100,13 +100,14 @@ def _check_invariant(stmt) -> Verdict:
     dep = [sp.simplify(sp.diff(at, k)) for k in (Ks.subs(s, sp.I * sp.sqrt(stmt["omega2"])),
                                                Ku.subs(s, sp.I * sp.sqrt(stmt["omega2"])))]
     gap = sp.simplify(at - stmt["value"])
-    w = wheel_hop_share()
+    w, wide = wheel_hop_share(), wheel_hop_share(3.0)
     p = SuspensionParams()
     tail = (f" For this car (Table 1, corrected reading) sqrt(k_t/m_u)/2pi = {w['f_hz']:.2f} Hz "
             f"and |zs_ddot/zr| = k_t/m_s = {fmt(w['k_t_over_m_s'])} s^-2 there. On the paper's "
             f"road at 100 km/h (held noise) the linearised passive car has "
             f"{100 * w['share']:.1f} % of its acceleration variance within +-{w['band_hz']:g} Hz "
-            f"of it (RMS {fmt(w['rms_passive'])} m/s^2): the band is not dominant, and because "
+            f"of it and {100 * wide['share']:.1f} % within +-{wide['band_hz']:g} Hz (RMS "
+            f"{fmt(w['rms_passive'])} m/s^2): a large share, not a dominant one, and because "
             "the invariance holds at one frequency only, a controller can still remove most "
             "of the band (the frontier does). With c_t = "
             f"{p.c_t:g} N s/m the sum leaves -c_t s Z_u, which grows with the wheel's "
