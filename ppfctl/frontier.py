@@ -47,7 +47,7 @@ from scipy.special import roots_legendre
 from .params import RandomRoad, Scenario, SuspensionParams
 from .plant import PLANT_INPUTS, PLANT_OUTPUTS, PLANT_STATES, plant_block
 
-__all__ = ["LQRDesign", "Front", "linearised_plant", "lqr_design", "passive_design",
+__all__ = ["LQRDesign", "Front", "RiccatiError", "linearised_plant", "lqr_design", "passive_design",
            "covariance_metrics", "output_psd", "frontier", "frontier_at", "knee",
            "lqr_force", "lqr_block", "lqr_response", "METRICS"]
 
@@ -134,6 +134,12 @@ class LQRDesign:
     def gains(self) -> dict:
         """``{state: gain}``."""
         return dict(zip(self.states, (float(k) for k in self.K)))
+
+
+class RiccatiError(ValueError):
+    """Weights for which :func:`control.lqr` cannot solve the Riccati equation
+    (e.g. almost no weight on the deflection with ``measured="full"``, whose
+    road mode is nearly uncontrollable)."""
 
 
 def _check_weight(name: str, value: float) -> float:
@@ -239,7 +245,12 @@ def lqr_design(scenario: Scenario, *, q_acc: float = 1.0, q_tyre: float = 1.0,
     Q = 0.5 * (Q + Q.T)  # round-off would fail control.lqr's symmetry test
     R = np.atleast_2d(Dz @ W @ Dz)
     N = (Cz.T @ W @ Dz)[:, None]
-    K, _, _ = control.lqr(Aa, Ba[:, None], Q, R, N)
+    try:
+        K, _, _ = control.lqr(Aa, Ba[:, None], Q, R, N)
+    except (ValueError, np.linalg.LinAlgError) as exc:
+        raise RiccatiError(f"weights q_acc = {q_acc}, q_tyre = {q_tyre}, q_defl = {q_defl}, "
+                           f"r_force = {r_force} (measured = {measured!r}) are invalid: "
+                           f"the Riccati equation cannot be solved ({exc})") from None
     return LQRDesign(K=np.asarray(K, dtype=float).ravel(), states=tuple(states),
                      weights={"q_acc": q_acc, "q_tyre": q_tyre, "q_defl": q_defl,
                               "r_force": r_force, "force_scale": f0},
@@ -489,7 +500,8 @@ def frontier(scenario: Scenario, *, speeds=(20.0, 40.0, 60.0, 100.0), n_points: 
     Sweeps the LQR weights of :func:`lqr_design` (``q_acc = 1``; `n_points`
     log-spaced ``q_tyre`` times every ``q_defl`` and ``r_force`` value), keeps
     the designs whose RMS deflection and force are within the limits, and
-    returns the non-dominated ones.
+    returns the non-dominated ones. Weightings whose Riccati equation cannot be
+    solved (:class:`RiccatiError`) are left out.
 
     Parameters
     ----------
@@ -544,6 +556,9 @@ def frontier(scenario: Scenario, *, speeds=(20.0, 40.0, 60.0, 100.0), n_points: 
     if not (0 < lo < hi and math.isfinite(hi)):
         raise ValueError(f"q_tyre_range = {q_tyre_range!r} is invalid: must be "
                          "(low, high) with 0 < low < high")
+    for name, values in (("q_defl_values", q_defl_values), ("r_force_values", r_force_values)):
+        for x in values:
+            _check_weight(name, x)
     out = {}
     for v in speeds:
         scn = scenario.with_overrides({"road.speed_kmh": float(v)})
@@ -551,8 +566,11 @@ def frontier(scenario: Scenario, *, speeds=(20.0, 40.0, 60.0, 100.0), n_points: 
         for qt in np.geomspace(lo, hi, n_points):
             for qd in q_defl_values:
                 for rf in r_force_values:
-                    d = lqr_design(scn, q_acc=1.0, q_tyre=float(qt), q_defl=float(qd),
-                                   r_force=float(rf), measured=measured)
+                    try:
+                        d = lqr_design(scn, q_acc=1.0, q_tyre=float(qt), q_defl=float(qd),
+                                       r_force=float(rf), measured=measured)
+                    except RiccatiError:
+                        continue  # not a point of the sweep; the others cover the front
                     m = covariance_metrics(scn, d, noise=noise)
                     if (m["rms_deflection"] <= limits["deflection_limit"]
                             and m["rms_force"] <= limits["force_limit"]):

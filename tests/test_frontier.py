@@ -197,6 +197,13 @@ def test_invalid_design_raises(kwargs, message):
         fr.lqr_design(SCN, **kwargs)
 
 
+def test_unsolvable_riccati_is_a_clear_error():
+    """Full information without a deflection weight: the road's translation mode
+    is left free, and control.lqr's failure names the weights."""
+    with pytest.raises(fr.RiccatiError, match="q_defl = 0.0.*the Riccati equation cannot"):
+        fr.lqr_design(SCN, q_tyre=1.0, q_defl=0.0, measured="full")
+
+
 @pytest.mark.parametrize("call, message", [
     (lambda: fr.covariance_metrics(SCN, noise="pink"), "noise = 'pink' is invalid"),
     (lambda: fr.output_psd(SCN, None, [1.0], output="vdv"), "output = 'vdv' is invalid"),
@@ -208,6 +215,7 @@ def test_invalid_design_raises(kwargs, message):
     (lambda: fr.frontier(SCN, n_points=1), "n_points = 1 is invalid"),
     (lambda: fr.frontier(SCN, deflection_limit=-1.0), "deflection_limit = -1.0 is invalid"),
     (lambda: fr.frontier(SCN, q_tyre_range=(1.0, 0.1)), "q_tyre_range"),
+    (lambda: fr.frontier(SCN, q_defl_values=(-1.0,)), "q_defl_values = -1.0 is invalid"),
     (lambda: fr.frontier(SCN, speeds=(100.0,), n_points=2, force_limit=1e-6),
      "no design at 100.0 km/h"),
 ])
