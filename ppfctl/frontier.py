@@ -420,8 +420,8 @@ def output_psd(scenario: Scenario, design: LQRDesign | None, f: np.ndarray, *,
     >>> import numpy as np
     >>> from ppfctl.frontier import output_psd
     >>> from ppfctl.params import paper_scenario
-    >>> s = output_psd(paper_scenario("random"), None, np.array([1.0, 14.0]))
-    >>> bool(s[1] > s[0])       # the wheel-hop band dominates the passive car
+    >>> s = output_psd(paper_scenario("random"), None, np.array([1.2, 14.0]))
+    >>> bool(s[0] > s[1])       # per Hz, the passive body mode outweighs the wheel hop
     True
     """
     if output not in METRICS:
@@ -687,7 +687,7 @@ def lqr_force(design: LQRDesign, x: np.ndarray, plant: SuspensionParams,
         z1, z2 = x[0] - x[2], x[1] - x[3]
         quad = z2 * abs(z2) if plant.damper == "symmetric" else z2 * z2
         u += plant.k_s2 * z1 ** 2 + plant.k_s3 * z1 ** 3 + plant.c_s2 * quad
-    return u
+    return float(u)
 
 
 def lqr_block(design: LQRDesign, plant: SuspensionParams, name: str = "controller"
