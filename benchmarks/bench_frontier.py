@@ -30,7 +30,8 @@ SIM_KEYS = {"rms_acc": "zs_ddot", "rms_tyre_load_ratio": "tyre_load_ratio",
 
 
 def fronts(speeds):
-    print("| speed | passive RMS acc (held / white) | red. @ tyre 0.15 | red. @ 0.20 | knee: tyre, red. |")
+    print("| speed | passive RMS acc (held / white) | red. @ tyre 0.15 | red. @ 0.20 "
+          "| knee: tyre, red. |")
     print("|---:|---:|---:|---:|---|")
     for v, f in fr.frontier(paper_scenario("random"), speeds=speeds).items():
         white = fr.covariance_metrics(paper_scenario("random", speed_kmh=v), noise="white")

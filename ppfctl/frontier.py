@@ -47,9 +47,10 @@ from scipy.special import roots_legendre
 from .params import RandomRoad, Scenario, SuspensionParams
 from .plant import PLANT_INPUTS, PLANT_OUTPUTS, PLANT_STATES, plant_block
 
-__all__ = ["LQRDesign", "Front", "RiccatiError", "linearised_plant", "lqr_design", "passive_design",
-           "covariance_metrics", "output_psd", "frontier", "frontier_at", "knee",
-           "lqr_force", "lqr_block", "lqr_response", "METRICS"]
+__all__ = ["LQRDesign", "Front", "RiccatiError", "linearised_plant", "lqr_design",
+           "passive_design", "covariance_metrics", "output_psd", "road_to_acceleration",
+           "frontier", "frontier_at", "knee", "lqr_force", "lqr_block", "lqr_response",
+           "METRICS"]
 
 #: Keys of :func:`covariance_metrics`: RMS body acceleration [m/s^2], RMS
 #: dynamic tyre-load ratio [-], RMS deflection z1 [m], RMS actuator force [N].
@@ -392,6 +393,52 @@ def covariance_metrics(scenario: Scenario, design: LQRDesign | None = None, *,
     return dict(zip(METRICS, (float(v) for v in np.sqrt(np.clip(np.diag(S), 0.0, None)))))
 
 
+def _response(A, B, c, d, f: np.ndarray) -> np.ndarray:
+    """:math:`c(j2\\pi f I - A)^{-1}B + d` of a single-input loop, batched over `f`."""
+    H = np.empty(f.size, dtype=complex)
+    for lo in range(0, f.size, 10_000):  # chunks bound the memory of the batched solve
+        fc = f[lo:lo + 10_000]
+        M = 2j * np.pi * fc[:, None, None] * np.eye(A.shape[0]) - A
+        X = np.linalg.solve(M, np.broadcast_to(B, (fc.size,) + B.shape))
+        H[lo:lo + fc.size] = X[:, :, 0] @ c + d
+    return H
+
+
+def road_to_acceleration(scenario: Scenario, design: LQRDesign | None,
+                         f: np.ndarray) -> np.ndarray:
+    """Frequency response from the road height to the body acceleration [1/s^2].
+
+    The loop's input is the noise of eq. (56), which reaches :math:`z_r`
+    through :math:`b/(s + a)`; dividing by it leaves :math:`\\ddot z_s/z_r`.
+
+    Parameters
+    ----------
+    scenario, design
+        As :func:`covariance_metrics`.
+    f : array_like
+        Frequencies [Hz].
+
+    Returns
+    -------
+    ndarray of complex
+
+    Examples
+    --------
+    >>> import math
+    >>> from ppfctl.frontier import road_to_acceleration
+    >>> from ppfctl.params import paper_scenario
+    >>> scn = paper_scenario("random")
+    >>> h = road_to_acceleration(scn, None, [1e-3])
+    >>> bool(abs(h[0]) < 1e-3)        # the car follows a slow road
+    True
+    """
+    f = np.atleast_1d(np.asarray(f, dtype=float))
+    design = passive_design(scenario) if design is None else design
+    a, b, _, _ = _road_coefficients(scenario.road)
+    A, B, C, D = _closed_loop(scenario, design)
+    return _response(A, B, C[0], D[0, 0], f) * (2j * np.pi * f + a) / b
+
+
 def output_psd(scenario: Scenario, design: LQRDesign | None, f: np.ndarray, *,
                output: str = "rms_acc", noise: str = "held") -> np.ndarray:
     """One-sided PSD of one closed-loop output at frequencies `f` [Hz].
@@ -433,12 +480,7 @@ def output_psd(scenario: Scenario, design: LQRDesign | None, f: np.ndarray, *,
     A, B, C, D = _closed_loop(scenario, design)
     _, _, hold, var = _road_coefficients(scenario.road)
     i = METRICS.index(output)
-    H = np.empty(f.size, dtype=complex)
-    for lo in range(0, f.size, 10_000):  # chunks bound the memory of the batched solve
-        fc = f[lo:lo + 10_000]
-        M = 2j * np.pi * fc[:, None, None] * np.eye(A.shape[0]) - A
-        X = np.linalg.solve(M, np.broadcast_to(B, (fc.size,) + B.shape))
-        H[lo:lo + fc.size] = X[:, :, 0] @ C[i] + D[i, 0]
+    H = _response(A, B, C[i], D[i, 0], f)
     spectrum = var * hold * (np.sinc(f * hold) ** 2 if noise == "held" else 1.0)
     return 2.0 * np.abs(np.ravel(H)) ** 2 * spectrum
 

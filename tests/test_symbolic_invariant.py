@@ -53,19 +53,15 @@ def test_numeric_invariance_without_tyre_damping(weights):
     scn = paper_scenario("random").with_overrides({"plant.c_t": 0.0})
     p = scn.plant
     d = fr.passive_design(scn) if weights is None else fr.lqr_design(scn, **weights)
-    a = 2 * math.pi * scn.road.n_z * scn.road.speed
-    b = 2 * math.pi * scn.road.n0 * math.sqrt(scn.road.G_z_n0 * scn.road.speed)
-    w0 = math.sqrt(p.k_t / p.m_u)
+    f0 = math.sqrt(p.k_t / p.m_u) / (2 * math.pi)
 
-    def gain(design, w):
-        A, B, C, D = fr._closed_loop(scn, design)
-        H = C[0] @ np.linalg.solve(1j * w * np.eye(5) - A, B[:, 0]) + D[0, 0]
-        return abs(H * (1j * w + a) / b)
+    def gain(design, f):
+        return abs(fr.road_to_acceleration(scn, design, f)[0])
 
-    assert gain(d, w0) == pytest.approx(p.k_t / p.m_s, rel=1e-6)
+    assert gain(d, f0) == pytest.approx(p.k_t / p.m_s, rel=1e-6)
     if weights is not None:
         passive = fr.passive_design(scn)
-        assert gain(d, 1.2 * w0) != pytest.approx(gain(passive, 1.2 * w0), rel=1e-2)
+        assert gain(d, 1.2 * f0) != pytest.approx(gain(passive, 1.2 * f0), rel=1e-2)
 
 
 def test_band_share_is_the_psd_integral(claim):

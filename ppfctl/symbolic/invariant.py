@@ -70,9 +70,8 @@ def wheel_hop_share(band_hz: float = 1.0) -> dict:
     >>> round(wheel_hop_share()["f_hz"], 2)
     13.97
     """
-    from ..frontier import (_closed_loop, covariance_metrics, lqr_design, output_psd,
-                            passive_design)
-    import control
+    from ..frontier import (covariance_metrics, lqr_design, output_psd, passive_design,
+                            road_to_acceleration)
 
     scn = paper_scenario("random", speed_kmh=100.0)
     p = scn.plant
@@ -80,18 +79,11 @@ def wheel_hop_share(band_hz: float = 1.0) -> dict:
     f = np.linspace(f0 - band_hz, f0 + band_hz, 2001)
     rms_passive = covariance_metrics(scn)["rms_acc"]
     lqr = lqr_design(scn, q_acc=1.0, q_tyre=0.0316, q_defl=0.1, r_force=1e-3)
-
-    def gain(design):
-        # road height to body acceleration: the loop's input is the noise, through b/(s+a)
-        A, B, C, D = _closed_loop(scn, design)
-        a = 2 * math.pi * scn.road.n_z * scn.road.speed
-        b = 2 * math.pi * scn.road.n0 * math.sqrt(scn.road.G_z_n0 * scn.road.speed)
-        jw = 2j * math.pi * f0
-        return abs(complex(control.ss(A, B, C[:1], D[:1])(jw)) * (jw + a) / b)
-
+    gain = [float(abs(road_to_acceleration(scn, d, f0)[0])) for d in (passive_design(scn), lqr)]
     return {"f_hz": f0, "band_hz": band_hz,
             "share": float(np.trapezoid(output_psd(scn, None, f), f) / rms_passive ** 2),
-            "rms_passive": rms_passive, "gain_passive": gain(passive_design(scn)), "gain_lqr": gain(lqr), "k_t_over_m_s": p.k_t / p.m_s}
+            "rms_passive": rms_passive, "gain_passive": gain[0], "gain_lqr": gain[1],
+            "k_t_over_m_s": p.k_t / p.m_s}
 
 
 def _check_invariant(stmt) -> Verdict:
