@@ -14,7 +14,7 @@ from ppfctl.symbolic.units import DimensionMismatch, dimension, kg, m, s
 
 EXPECTED = {
     "eq11": "proved", "eq12": "refuted", "eq12_barrier": "proved", "eq24": "proved",
-    "remark1": "proved", "eq32": "proved", "eq37": "proved",
+    "remark1": "proved", "invariant_point": "proved", "eq32": "proved", "eq37": "proved",
     "eq3": "proved", "eq19": "proved", "eq20": "proved", "eq21": "proved", "eq25": "proved",
     "eq27": "proved", "eq28_step": "refuted", "eq28_algebra": "proved", "eq16": "refuted",
     "remark4": "refuted", "eq28_Q2": "refuted", "eq30": "proved", "eq31": "refuted",
