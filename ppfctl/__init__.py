@@ -4,10 +4,12 @@ python-control.
 """
 from .params import paper_scenario
 from .closedloop import closed_loop
+from .registry import ControllerSpec, register_controller
 from .simulate import SimulationResult, simulate
 from .sweep import SweepGrid, run_batch, sweep
 
 __version__ = "0.1.0"
 
-__all__ = ["paper_scenario", "closed_loop", "SimulationResult", "simulate",
+__all__ = ["paper_scenario", "closed_loop", "ControllerSpec", "register_controller",
+           "SimulationResult", "simulate",
            "SweepGrid", "run_batch", "sweep"]

@@ -30,11 +30,12 @@ def _drop_stale_cache() -> None:
     numba keys a cache entry on the timestamp of the function's own file only;
     a constant or kernel imported from another module is frozen into the
     compiled code, so editing ``controllers.py`` would leave a stale
-    ``integrators`` entry behind. A hash over all sources decides instead.
+    ``integrators`` entry behind. A hash over all sources, subpackages
+    included, decides instead.
     """
     here = os.path.dirname(os.path.abspath(__file__))
     digest = hashlib.sha256()
-    for path in sorted(glob.glob(os.path.join(here, "*.py"))):
+    for path in sorted(glob.glob(os.path.join(here, "**", "*.py"), recursive=True)):
         with open(path, "rb") as fh:
             text = fh.read()
         if b"@jit" in text:  # only compiled modules (and what they import) matter
@@ -47,7 +48,8 @@ def _drop_stale_cache() -> None:
     except OSError:
         pass
     try:  # a read-only install keeps its cache: it cannot have been edited either
-        for path in glob.glob(os.path.join(here, "__pycache__", "*.nb[ic]")):
+        for path in glob.glob(os.path.join(here, "**", "__pycache__", "*.nb[ic]"),
+                              recursive=True):
             os.remove(path)
         os.makedirs(os.path.dirname(stamp), exist_ok=True)
         with open(stamp, "w") as fh:

@@ -110,6 +110,20 @@ def _params(args) -> dict:
         raise UsageError(f"--params: {exc}") from None
 
 
+def _controller_arg(text: str):
+    """``--controller``: a registered name or ``module:attr`` (registered, so
+    that a sweep's runs find it by name)."""
+    from .registry import controller_names, load_controller, register_controller
+
+    try:
+        spec = load_controller(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+    if spec.name not in controller_names():
+        register_controller(spec)
+    return spec
+
+
 def _out_dir(path: str) -> str:
     """Create `path` if needed and check it is a writable folder, before any run."""
     if os.path.exists(path) and not os.path.isdir(path):
@@ -128,12 +142,17 @@ def build_parser() -> argparse.ArgumentParser:
     from .closedloop import CONTROLLERS
     from .simulate import ENGINES, _METHODS
 
+    ctrl_help = ("a registered controller (" + ", ".join(CONTROLLERS) + ") or a user's, "
+                 "module:attr naming a ControllerSpec, a control.StateSpace or (K, "
+                 "measurements); its parameters take --set controller.NAME=VALUE")
+
     p = _Parser(prog="ppfctl", description="Approximation-free control of nonlinear "
                 "active suspensions with a bioinspired reference (Hu et al.).")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     s = sub.add_parser("simulate", help="simulate one closed-loop run")
-    s.add_argument("--controller", choices=CONTROLLERS, default="proposed")
+    s.add_argument("--controller", type=_controller_arg, default="proposed",
+                   metavar="NAME", help=ctrl_help)
     s.add_argument("--road", choices=ROADS, default="random",
                    help="road; each brings the paper's parameter set and initial "
                         "state of its section (file: Sec. 4.1's)")
@@ -169,7 +188,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="speeds [km/h], e.g. 20,40,60,100 or 20:100:20")
     w.add_argument("--seeds", default="0", metavar="RANGE", help="seeds, e.g. 0:99")
     w.add_argument("--controller", default="passive", metavar="LIST",
-                   help="comma-separated: " + ",".join(CONTROLLERS))
+                   help="comma-separated controllers, each " + ctrl_help)
     w.add_argument("--scenario", choices=("random", "bump", "sine"), default="random")
     w.add_argument("--duration", type=_positive_float("--duration"), default=50.0,
                    metavar="S")
@@ -188,7 +207,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     v = sub.add_parser("verify", help="check Theorem 1, ride safety and Lemma 1 on a run")
     v.add_argument("--scenario", choices=("random", "bump", "sine"), default="random")
-    v.add_argument("--controller", choices=CONTROLLERS, default="proposed")
+    v.add_argument("--controller", type=_controller_arg, default="proposed",
+                   metavar="NAME", help=ctrl_help)
     v.add_argument("--speed", type=_positive_float("--speed"), metavar="KMH")
     v.add_argument("--duration", type=_positive_float("--duration"), metavar="S")
     v.add_argument("--seed", type=_seed, metavar="N")
@@ -322,13 +342,14 @@ def _cmd_simulate(args) -> int:
     # every value is checked before the output folder is made or a run starts
     if args.method in ("rk4", "euler") and args.step is None:
         raise UsageError(f"--method {args.method} needs --step S (a fixed step size)")
+    spec, overrides = args.controller.split_overrides(_params(args) | dict(args.set))
     scn = resolve_scenario(_scenario_for(args), duration=args.duration, seed=args.seed,
                            x0=args.x0, disturbance=True if args.disturbance else None,
-                           overrides=_params(args) | dict(args.set))
+                           overrides=overrides)
     if args.out:
         _out_dir(args.out)
     startup = _process_age()
-    result = simulate(scn, args.controller, engine=args.engine, method=args.method,
+    result = simulate(scn, spec, engine=args.engine, method=args.method,
                       rtol=args.rtol, atol=args.atol, output_dt=args.output_dt,
                       h=args.step)
     summary = result.summary() | {"startup_time_s": startup}
@@ -357,7 +378,11 @@ def _grid_from(args):
         if not sep or not key.strip():
             raise UsageError(f"--param = {text!r} is invalid: must be KEY=RANGE")
         params.append((key.strip(), parse_range(rng, f"--param {key.strip()}")))
-    controllers = tuple(c.strip() for c in args.controller.split(",") if c.strip())
+    names = [c.strip() for c in args.controller.split(",") if c.strip()]
+    try:  # a user's module:attr is loaded and registered; SweepGrid checks the names
+        controllers = tuple(_controller_arg(c).name if ":" in c else c for c in names)
+    except argparse.ArgumentTypeError as exc:
+        raise UsageError(f"--controller: {exc}") from None
     if args.workers is not None and args.workers < 1:
         raise UsageError(f"--workers = {args.workers} is invalid: must be >= 1")
     seeds = parse_range(args.seeds, "--seeds", integer=True)
@@ -435,9 +460,10 @@ def _cmd_verify(args) -> int:
 
     if args.seed is not None and args.scenario != "random":
         raise UsageError(f"--seed is only used with --scenario random, not {args.scenario}")
+    spec, overrides = args.controller.split_overrides(_params(args) | dict(args.set))
     scn = resolve_scenario(args.scenario, speed_kmh=args.speed, duration=args.duration,
-                           seed=args.seed, x0=args.x0, overrides=_params(args) | dict(args.set))
-    ic = initial_conditions(scn) if args.controller == "proposed" else []
+                           seed=args.seed, x0=args.x0, overrides=overrides)
+    ic = initial_conditions(scn) if "theorem1" in spec.verifications else []
     failed = [r for r in ic if not r["holds"]]
     if failed and not args.force:
         first = failed[0]
@@ -450,7 +476,7 @@ def _cmd_verify(args) -> int:
               f"|e_{first['step']}(0)| = {rhs}; not simulating (use --force)",
               file=sys.stderr)
         return 3
-    result = simulate(scn, args.controller)
+    result = simulate(scn, spec)
     report = verify(result)
     if args.json:
         print(json.dumps(report.as_dict()))

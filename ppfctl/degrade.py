@@ -19,6 +19,7 @@ from typing import Any, Callable, Mapping, Sequence
 from . import params as _params
 from .params import Scenario, paper_scenario, plant_mismatch
 from .plotting import _figure, _finish
+from .registry import get_controller
 from .simulate import simulate
 from .sweep import run_batch
 
@@ -66,9 +67,6 @@ CONDITIONS: tuple = (
      {"actuator.period": 1e-3, "actuator.lag_hz": 30.0, "controller.u_max": U_MAX,
       "actuator.noise_std": SENSOR_NOISE}, MISMATCH),
 )
-
-_PPF = ("proposed", "fac-ppf")
-
 
 def systems() -> list[tuple[str, str, Scenario]]:
     """The compared designs: ``(name, controller, scenario)``.
@@ -120,7 +118,7 @@ def _run_condition(spec: dict) -> dict:
     else:
         stop = "integration failed"
     margin = None
-    if spec["controller"] in _PPF:
+    if get_controller(spec["controller"]).funnels:
         margin = 1.0 - r.worst_funnel_ratio
     m = r.metrics
     return {"id": spec["id"], "system": spec["system"], "condition": spec["condition"],

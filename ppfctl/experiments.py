@@ -23,6 +23,7 @@ from typing import Any, Callable, Iterable, Mapping
 import numpy as np
 
 from .metrics import METRIC_NAMES
+from .registry import get_controller
 from .simulate import TIMING_FIELDS, SimulationResult, resolve_scenario, simulate, warm_up
 from .sweep import run_batch
 
@@ -140,7 +141,7 @@ def _expected_cost(key: tuple) -> float:
     n_sets = dict(ov).get("fac.n_sets", 5)
     horizon = duration or (50.0 if road == "random" else 10.0)
     return horizon * _COST_PER_S.get(controller, 0.05) * (
-        (n_sets / 5) ** 2 if controller.startswith("fac") else 1.0)
+        (n_sets / 5) ** 2 if get_controller(controller).kernel == "fac" else 1.0)
 
 
 def _record_run(spec: dict) -> dict:
@@ -274,7 +275,7 @@ def _reason(controller: str, r: RunRecord) -> str:
     """Why a FAC or proposed value differs from the paper (report sections)."""
     if not r.completed:
         return _breach_reason(r) + " (§ Readings)"
-    if controller in ("fac", "fac-ppf"):
+    if get_controller(controller).kernel == "fac":
         return ("ref. [31]'s FLS and gains are unspecified (docs/readings.md, reading 11): a standard FLS "
                 "with the best gains of a grid tracks the reference almost perfectly "
                 "(§ FAC: tracking limit)")

@@ -40,18 +40,38 @@ import numpy as np
 from ._jit import jit, load
 from .controllers import (F_CLIP, F_PPF_ON, F_RHO, fac_funnel, fac_law, fac_update_into,
                           held_force, proposed_law, proposed_xi)
-from .plant import plant_accelerations, plant_output_into
-from .reference import R_BASE, reference_acceleration
+from .plant import PLANT_OUTPUTS, PLANT_STATES, plant_accelerations, plant_output_into
+from .reference import R_BASE, REFERENCE_OUTPUTS, REFERENCE_STATES, reference_acceleration
 from .roads import (bump_road, disturbance, random_road_rate, road_acceleration, sine_road,
                     table_road)
+from .userkernels import JIT_ENABLED, U_NU, U_NY, U_HEAD
 
-__all__ = ["ROAD_KINDS", "CONTROLLER_KINDS", "METHODS", "COMMON", "FULL", "rhs", "rhs_into",
+__all__ = ["ROAD_KINDS", "KERNELS", "SIGNAL_CODES", "METHODS", "COMMON", "FULL", "rhs", "rhs_into",
            "sample_outputs", "funnel_ratio", "integrate"]
 
 ROAD_KINDS = {"random": 0, "bump": 1, "sine": 2, "file": 3}
-# the FAC with PPF is the FAC's kernel with its funnel switched on in the packed vector;
-# "held" is a sampled-data controller's command between two samples (ppfctl.sampled)
-CONTROLLER_KINDS = {"passive": 0, "proposed": 1, "fac": 2, "fac-ppf": 2, "held": 3}
+#: The controller kernels compiled into the engine, by the name a
+#: :class:`~ppfctl.registry.ControllerSpec` gives as its ``kernel``: no force,
+#: the proposed controller's, the FACs' (the FAC with PPF is the FAC's kernel
+#: with its funnel switched on in the packed vector), a sampled-data
+#: controller's held command (:mod:`ppfctl.sampled`), and a user's kernels
+#: called through C callbacks (:mod:`ppfctl.userkernels`).
+KERNELS = {"zero": 0, "proposed": 1, "fac": 2, "held": 3, "user": 4}
+_USER = KERNELS["user"]
+
+# the loop's layout, from the blocks' labels (ppfctl.closedloop stacks the
+# states plant, reference, controller, road and the outputs plant, reference,
+# controller, road, disturbance, noise): numba freezes these as constants
+_R0 = len(PLANT_STATES)                      # first reference state
+_C0 = _R0 + len(REFERENCE_STATES)            # first controller state
+_YR = len(PLANT_OUTPUTS)                     # first reference output
+_YC = _YR + len(REFERENCE_OUTPUTS)           # first controller output ("u")
+
+#: Codes of the loop's signals a user's controller may measure
+#: (:data:`ppfctl.closedloop.MEASURABLE`): a plant or reference state is its
+#: index in the state vector, the road and the disturbance follow.
+SIGNAL_CODES = {s: i for i, s in enumerate(PLANT_STATES + REFERENCE_STATES)}
+SIGNAL_CODES |= {"zr": _C0, "zr_dot": _C0 + 1, "w": _C0 + 2}
 METHODS = {"ros23": 0, "dopri5": 1, "rk4": 2, "euler": 3, "radau": 4}
 
 #: Values of the ``full`` argument of the per-step functions: ``FULL``
@@ -65,7 +85,7 @@ METHODS = {"ros23": 0, "dopri5": 1, "rk4": 2, "euler": 3, "radau": 4}
 COMMON, FULL = None, True
 # the kinds that need FULL
 _FILE_ROAD = ROAD_KINDS["file"]
-_FAC = CONTROLLER_KINDS["fac"]
+_FAC = KERNELS["fac"]
 
 #: Integration status codes.
 OK, BREACH, STEP_UNDERFLOW, NONFINITE, MAX_STEPS = 0, 1, 2, 3, 4
@@ -88,19 +108,80 @@ def _road(t, X, omega, road_kind, pw, full):
 @jit
 def _n_ctrl(X, road_kind):
     """Number of controller states (between the reference's and the road's)."""
-    return X.size - 6 - (1 if road_kind == 0 else 0)
+    return X.size - _C0 - (1 if road_kind == 0 else 0)
 
 
 @jit
 def _fac_force(t, X, road_kind, pc, work):
     """The FAC's force; its basis vector goes to ``work``."""
     nc = _n_ctrl(X, road_kind)
-    return fac_law(t, X, X[6:6 + nc], pc, work[:nc])[0]
+    return fac_law(t, X, X[_C0:_C0 + nc], pc, work[:nc])[0]
+
+
+def _callback(full, i, t, X, work, pc, out):
+    """Call callback ``full[i]`` of a user's kernels (:mod:`ppfctl.userkernels`)
+    on the arrays; nothing when ``full`` is :data:`COMMON` or :data:`FULL`.
+
+    The pure-Python leg's callbacks take the arrays; compiled, the choice is
+    made on the type of ``full`` (an overload), so the built-ins' code has no
+    call in it.
+    """
+    if isinstance(full, tuple):
+        full[i](t, X, work, pc, out)
+
+
+if JIT_ENABLED:
+    from numba import types as _types
+    from numba.extending import overload as _overload
+
+    @_overload(_callback, inline="always")
+    def _callback_typed(full, i, t, X, work, pc, out):
+        if isinstance(full, _types.BaseTuple):
+            def call(full, i, t, X, work, pc, out):
+                full[i](t, X.ctypes, work.ctypes, pc.ctypes, out.ctypes)
+            return call
+        return lambda full, i, t, X, work, pc, out: None
 
 
 @jit(inline=True)
-def _force(t, X, road_kind, ctrl_kind, pc, work, full):
-    """The controller's force (passive: 0; held: the sampled command through the lag)."""
+def _measure(work, X, zr, zr_dot, w, pc):
+    """A user's controller's measurements into ``work[:n]`` (codes :data:`SIGNAL_CODES`)."""
+    for i in range(int(pc[U_NU])):
+        c = int(pc[U_HEAD + i])
+        if c < _C0:
+            work[i] = X[c]
+        elif c == _C0:
+            work[i] = zr
+        elif c == _C0 + 1:
+            work[i] = zr_dot
+        else:
+            work[i] = w
+
+
+@jit(inline=True)
+def _user_outputs(t, X, zr, zr_dot, w, pc, work, full):
+    """A user's controller's outputs into ``work[n_u:n_u + n_y]``; returns ``u``, the first."""
+    _measure(work, X, zr, zr_dot, w, pc)
+    _callback(full, 1, t, X, work, pc, work)
+    return work[int(pc[U_NU])]
+
+
+@jit
+def _work_len(n, kinds, pc):
+    """Length of the engine's work vector: the FAC's basis (at most the state's
+    length), or a user's controller's measurements and outputs after it."""
+    if kinds[1] == _USER:
+        return n + int(pc[U_NU]) + int(pc[U_NY])
+    return n
+
+
+@jit(inline=True)
+def _force(t, X, zr, zr_dot, w, road_kind, ctrl_kind, pc, work, full):
+    """The controller's force (passive: 0; held: the sampled command through the lag).
+
+    ``full`` is :data:`COMMON`, :data:`FULL`, or a user's ``(update, output)``
+    callbacks, which compile the FULL code as well.
+    """
     if ctrl_kind == 1:
         return proposed_law(t, X, pc)[0]
     if ctrl_kind == 3:
@@ -108,16 +189,21 @@ def _force(t, X, road_kind, ctrl_kind, pc, work, full):
     if full is not None:  # FULL
         if ctrl_kind == 2:
             return _fac_force(t, X, road_kind, pc, work)
+        if ctrl_kind == _USER:
+            return _user_outputs(t, X, zr, zr_dot, w, pc, work, full)
     return 0.0
 
 
-@jit
+@jit(inline=True)
 def _controller_rates(dX, t, X, road_kind, ctrl_kind, pc, work, full):
-    """The FAC's weight rates into ``dX``; the other controllers have no states."""
+    """The controller's state rates into ``dX`` (the FAC's weights; a user's
+    controller's states, its measurements still in ``work`` from :func:`_force`)."""
     if full is not None:  # FULL
         if ctrl_kind == 2:
             nc = _n_ctrl(X, road_kind)
-            fac_update_into(dX[6:6 + nc], t, X[6:6 + nc], X, pc, work[:nc])
+            fac_update_into(dX[_C0:_C0 + nc], t, X[_C0:_C0 + nc], X, pc, work[:nc])
+        if ctrl_kind == _USER:
+            _callback(full, 0, t, X, work, pc, dX)
 
 
 @jit
@@ -141,17 +227,18 @@ def rhs_into(dX, t, X, omega, kinds, pp, pr, pc, pw, pd, work, full):
     road_kind = kinds[0]
     ctrl_kind = kinds[1]
     zr, zr_dot = _road(t, X, omega, road_kind, pw, full)
-    force = _force(t, X, road_kind, ctrl_kind, pc, work, full)
-    a_s, a_u = plant_accelerations(X, force, zr, zr_dot, disturbance(t, pd), pp)
+    w = disturbance(t, pd)
+    force = _force(t, X, zr, zr_dot, w, road_kind, ctrl_kind, pc, work, full)
+    a_s, a_u = plant_accelerations(X, force, zr, zr_dot, w, pp)
     if road_kind == 0:
         dX[X.size - 1] = zr_dot
     dX[0] = X[1]
     dX[1] = a_s
     dX[2] = X[3]
     dX[3] = a_u
-    dX[4] = X[5]
-    dX[5] = reference_acceleration(
-        X[4], X[5], _base_acceleration(a_u, t, zr_dot, road_kind, pr, pw), pr)
+    dX[_R0] = X[_R0 + 1]
+    dX[_R0 + 1] = reference_acceleration(
+        X[_R0], X[_R0 + 1], _base_acceleration(a_u, t, zr_dot, road_kind, pr, pw), pr)
     _controller_rates(dX, t, X, road_kind, ctrl_kind, pc, work, full)
 
 
@@ -163,18 +250,25 @@ def _rhs_call(dX, t, X, omega, kinds, pp, pr, pc, pw, pd, work, full):
 
 
 @jit
+def _rhs_new(t, X, omega, kinds, pp, pr, pc, pw, pd, full):
+    """Closed-loop state derivative as a new array, ``full`` as in :func:`rhs_into`."""
+    dX = np.empty(X.size)
+    _rhs_call(dX, t, X, omega, kinds, pp, pr, pc, pw, pd,
+              np.empty(_work_len(X.size, kinds, pc)), full)
+    return dX
+
+
+@jit
 def rhs(t, X, omega, kinds, pp, pr, pc, pw, pd):
     """Closed-loop state derivative as a new array (see :func:`rhs_into`)."""
-    dX = np.empty(X.size)
-    _rhs_call(dX, t, X, omega, kinds, pp, pr, pc, pw, pd, np.empty(X.size), FULL)
-    return dX
+    return _rhs_new(t, X, omega, kinds, pp, pr, pc, pw, pd, FULL)
 
 
 @jit
 def _fac_outputs(y, k, t, X, road_kind, pc, work):
     """The FAC's outputs into ``y[k:]``; returns their number (4, or 5 with the PPF)."""
     nc = _n_ctrl(X, road_kind)
-    cf = fac_law(t, X, X[6:6 + nc], pc, work[:nc])
+    cf = fac_law(t, X, X[_C0:_C0 + nc], pc, work[:nc])
     n = 5 if pc[F_PPF_ON] != 0.0 else 4
     for j in range(n):
         y[k + j] = cf[j]
@@ -198,7 +292,7 @@ def sample_outputs(Y, T, XS, OM, kinds, pp, pr, pc, pw, pd, full):
     n = XS.shape[0]
     x = np.empty(n)
     y = np.empty(Y.shape[0])
-    work = np.empty(n)
+    work = np.empty(_work_len(n, kinds, pc))
     for k in range(Y.shape[1]):
         t = T[k]
         for j in range(n):
@@ -208,19 +302,25 @@ def sample_outputs(Y, T, XS, OM, kinds, pp, pr, pc, pw, pd, full):
         if ctrl_kind == 1:
             n_c = 0
             for v in proposed_law(t, x, pc):  # iterated: an index could raise IndexError
-                y[14 + n_c] = v
+                y[_YC + n_c] = v
                 n_c += 1
         else:
             # the passive and held controllers' only output, u
-            y[14] = held_force(t, pc) if ctrl_kind == 3 else 0.0
+            y[_YC] = held_force(t, pc) if ctrl_kind == 3 else 0.0
             n_c = 1
             if full is not None:  # FULL
                 if ctrl_kind == 2:
-                    n_c = _fac_outputs(y, 14, t, x, road_kind, pc, work)
-        plant_output_into(y, x, y[14], zr, zr_dot, w, pp)
-        y[12] = x[4]
-        y[13] = x[5]
-        m = 14 + n_c
+                    n_c = _fac_outputs(y, _YC, t, x, road_kind, pc, work)
+                if ctrl_kind == _USER:
+                    _user_outputs(t, x, zr, zr_dot, w, pc, work, full)
+                    n_u = int(pc[U_NU])
+                    n_c = int(pc[U_NY])
+                    for j in range(n_c):
+                        y[_YC + j] = work[n_u + j]
+        plant_output_into(y, x, y[_YC], zr, zr_dot, w, pp)
+        y[_YR] = x[_R0]
+        y[_YR + 1] = x[_R0 + 1]
+        m = _YC + n_c
         y[m] = zr
         y[m + 1] = zr_dot
         y[m + 2] = w
@@ -238,7 +338,7 @@ def _fac_funnel_ratio(t, X, pc):
         return 0.0, 0
     p = pc.copy()
     p[F_CLIP] = 0.0
-    xi = fac_funnel(t, (X[0] - X[2]) - X[4], (X[1] - X[3]) - X[5], p)[0]
+    xi = fac_funnel(t, (X[0] - X[2]) - X[_R0], (X[1] - X[3]) - X[_R0 + 1], p)[0]
     dl, du = p[F_RHO + 6], p[F_RHO + 7]
     return (xi / du if xi >= 0 else -xi / dl), 1
 
@@ -323,31 +423,32 @@ def _jacobian_into(J, t, X, f0, omega, kinds, pp, pr, pc, pw, pd, work, full, Xp
 
 
 @jit
-def _ros23_step(t, X, f0, h, omega, kinds, pp, pr, pc, pw, pd, rtol, atol, t_lo):
+def _ros23_step(t, X, f0, h, omega, kinds, pp, pr, pc, pw, pd, rtol, atol, t_lo, full):
     """One ode23s step; returns (X_new, f_new, err_norm)."""
     n = X.size
     d = 1.0 / (2.0 + math.sqrt(2.0))
     e32 = 6.0 + math.sqrt(2.0)
     J = np.empty((n, n))
-    _jacobian_into(J, t, X, f0, omega, kinds, pp, pr, pc, pw, pd, np.empty(n), FULL,
-                   np.empty(n), np.empty(n), atol, rtol)
+    _jacobian_into(J, t, X, f0, omega, kinds, pp, pr, pc, pw, pd,
+                   np.empty(_work_len(n, kinds, pc)), full, np.empty(n), np.empty(n), atol,
+                   rtol)
     # time derivative by a one-sided difference that stays inside the interval
     dt = 1e-8 * max(abs(t), 1.0)
     if t - dt < t_lo:
-        fT = (rhs(t + dt, X, omega, kinds, pp, pr, pc, pw, pd) - f0) / dt
+        fT = (_rhs_new(t + dt, X, omega, kinds, pp, pr, pc, pw, pd, full) - f0) / dt
     else:
-        fT = (f0 - rhs(t - dt, X, omega, kinds, pp, pr, pc, pw, pd)) / dt
+        fT = (f0 - _rhs_new(t - dt, X, omega, kinds, pp, pr, pc, pw, pd, full)) / dt
     # np.linalg.solve raises on NaN; a trial stage outside a funnel is a rejected step
     if not (_finite(J.ravel()) and _finite(fT)):
         return X, f0, math.inf
     W = np.eye(n) - h * d * J
     k1 = np.linalg.solve(W, f0 + h * d * fT)
-    f1 = rhs(t + 0.5 * h, X + 0.5 * h * k1, omega, kinds, pp, pr, pc, pw, pd)
+    f1 = _rhs_new(t + 0.5 * h, X + 0.5 * h * k1, omega, kinds, pp, pr, pc, pw, pd, full)
     if not _finite(f1):
         return X, f0, math.inf
     k2 = np.linalg.solve(W, f1 - k1) + k1
     Xn = X + h * k2
-    f2 = rhs(t + h, Xn, omega, kinds, pp, pr, pc, pw, pd)
+    f2 = _rhs_new(t + h, Xn, omega, kinds, pp, pr, pc, pw, pd, full)
     if not _finite(f2):
         return X, f0, math.inf
     k3 = np.linalg.solve(W, f2 - e32 * (k2 - f1) - 2.0 * (k1 - f0) + h * d * fT)
@@ -693,29 +794,29 @@ def _hermite_into(out, t0, x0, f0, t1, x1, f1, t):
 
 
 @jit
-def _fixed_step(method, t, X, h, omega, kinds, pp, pr, pc, pw, pd):
-    a = (omega, kinds, pp, pr, pc, pw, pd)
-    k1 = rhs(t, X, *a)
+def _fixed_step(method, t, X, h, omega, kinds, pp, pr, pc, pw, pd, full):
+    a = (omega, kinds, pp, pr, pc, pw, pd, full)
+    k1 = _rhs_new(t, X, *a)
     if method == 3:
         return X + h * k1
-    k2 = rhs(t + h / 2, X + (h / 2) * k1, *a)
-    k3 = rhs(t + h / 2, X + (h / 2) * k2, *a)
-    k4 = rhs(t + h, X + h * k3, *a)
+    k2 = _rhs_new(t + h / 2, X + (h / 2) * k1, *a)
+    k3 = _rhs_new(t + h / 2, X + (h / 2) * k2, *a)
+    k4 = _rhs_new(t + h, X + h * k3, *a)
     return X + (h / 6) * (k1 + 2 * k2 + 2 * k3 + k4)
 
 
 @jit
 def _other_step(method, t, X, f, h, Xn, fn, omega, kinds, pp, pr, pc, pw, pd, rtol, atol,
-                t_lo):
+                t_lo, full):
     """One step of ``ros23``, ``rk4`` or ``euler`` into ``Xn``, ``fn``; returns
     ``(error norm, rhs evaluations)`` (fixed steps: 0, or inf when not finite)."""
     if method == 0:
         X_r, f_r, err = _ros23_step(t, X, f, h, omega, kinds, pp, pr, pc, pw, pd, rtol, atol,
-                                    t_lo)
+                                    t_lo, full)
         _copy(Xn, X_r)
         _copy(fn, f_r)
         return err, X.size + 4
-    _copy(Xn, _fixed_step(method, t, X, h, omega, kinds, pp, pr, pc, pw, pd))
+    _copy(Xn, _fixed_step(method, t, X, h, omega, kinds, pp, pr, pc, pw, pd, full))
     # fixed steps record only at stops: their f stays the interval's
     _copy(fn, f)
     return (0.0 if _finite(Xn) else math.inf), (4 if method == 2 else 1)
@@ -731,7 +832,7 @@ def _record(T, XS, OM, k, t, x, omega):
 
 
 def integrate(method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_max,
-              max_steps, clip, kinds, pp, pr, pc, pw, pd, nout):
+              max_steps, clip, kinds, pp, pr, pc, pw, pd, nout, callbacks=None):
     """Integrate the closed loop from ``stops[0]`` to ``stops[-1]``.
 
     Parameters
@@ -758,6 +859,15 @@ def integrate(method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_max,
         Safety limit on accepted + rejected steps.
     clip : bool
         The controller clips xi; a breach is recorded but does not stop.
+    kinds, pp, pr, pc, pw, pd : ndarrays
+        Road and controller kernel codes (:data:`ROAD_KINDS`, :data:`KERNELS`)
+        and the packed parameters of the plant, reference, controller, road
+        and disturbance.
+    nout : int
+        Number of outputs.
+    callbacks : tuple, optional
+        A user's controller's ``(update, output)`` callbacks
+        (:func:`ppfctl.userkernels.compile_kernels`), for the kernel ``"user"``.
 
     Returns
     -------
@@ -780,6 +890,8 @@ def integrate(method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_max,
     """
     args = (method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_max, max_steps,
             clip, kinds, pp, pr, pc, pw, pd, nout)
+    if callbacks is not None:
+        return _integrate_user(*args, callbacks)
     return _entry(method, kinds)(*args)
 
 
@@ -789,12 +901,14 @@ def _entry(method, kinds):
     return _integrate_common
 
 
-def load_integrate(*args) -> float:
+def load_integrate(*args, callbacks=None) -> float:
     """Compile (or load from the cache) what :func:`integrate` will run on `args`.
 
     Takes the arguments of :func:`integrate`; returns the seconds spent, 0
     when that entry point is already in memory (:func:`ppfctl._jit.load`).
     """
+    if callbacks is not None:
+        return load(_integrate_user, *args, callbacks)
     return load(_entry(args[0], args[11]), *args)
 
 
@@ -810,6 +924,14 @@ def _integrate_common(method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h
 def _integrate_full(method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_max,
                     max_steps, clip, kinds, pp, pr, pc, pw, pd, nout):
     return _integrate(FULL, method, stops, seg_omega, t_out, X0, rtol, atol, h_init,
+                      h_max, max_steps, clip, kinds, pp, pr, pc, pw, pd, nout)
+
+
+# every user's controller shares this entry: its callbacks are of one type
+@jit(nogil=True)
+def _integrate_user(method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_max,
+                    max_steps, clip, kinds, pp, pr, pc, pw, pd, nout, callbacks):
+    return _integrate(callbacks, method, stops, seg_omega, t_out, X0, rtol, atol, h_init,
                       h_max, max_steps, clip, kinds, pp, pr, pc, pw, pd, nout)
 
 
@@ -834,7 +956,7 @@ def _integrate(full, method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_
     X_prev = np.empty(n)
     f_prev = np.empty(n)
     xs = np.empty(n)
-    work = np.empty(n)
+    work = np.empty(_work_len(n, kinds, pc))
     t = stops[0]
     k = 0
     status = OK
@@ -898,7 +1020,7 @@ def _integrate(full, method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_
                 nfev += 6
             elif full is not None:  # FULL
                 err, nf = _other_step(method, t, X, f, hs, Xn, fn, om, kinds, pp, pr, pc,
-                                      pw, pd, rtol, atol, stops[i])
+                                      pw, pd, rtol, atol, stops[i], full)
                 nfev += nf
             ok = _finite(Xn) and math.isfinite(err)
             if ok and err <= 1.0:

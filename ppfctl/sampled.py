@@ -50,16 +50,16 @@ import control
 import numpy as np
 
 from . import integrators as _ig
-from .closedloop import _interconnect, loop_params, output_labels, state_labels
-from .controllers import (H_F0, H_T0, H_U, fac_law, fac_nstates, fac_update_into,
-                          held_block, held_force, held_params, pack_held, proposed_law,
+from .closedloop import loop_params, output_labels, state_labels, wire
+from .controllers import (H_F0, H_T0, H_U, held_block, held_force, held_params, pack_held,
                           unpack_held)
 from .params import ActuatorParams, RandomRoad, Scenario
 from .plant import PLANT_STATES
 from .reference import REFERENCE_STATES
+from .registry import ControllerSpec, get_controller, resolve_controller
 from ._jit import load as _jit_load
-from .simulate import (_DENSE, _SCIPY_METHOD, SimulationResult, _grid, _packed, _stop_report,
-                       _Stopwatch, _validate)
+from .simulate import (_DENSE, _SCIPY_METHOD, SimulationResult, _grid, _Stopwatch,
+                       packed_loop, stop_report, validate_options)
 
 __all__ = ["sample_instants", "held_loop", "simulate_sampled"]
 
@@ -149,7 +149,7 @@ def held_loop(scenario: Scenario, name: str = "sampled_loop") -> control.Interco
     >>> sys.nstates, sys.output_labels[14]
     (7, 'u')
     """
-    return _interconnect(held_block(), "passive", scenario, name)
+    return wire(held_block(), get_controller("held"), scenario, name)
 
 
 def _interval_slices(t_out: np.ndarray, ts: np.ndarray, T: float) -> np.ndarray:
@@ -172,13 +172,12 @@ def _default_stepper(scn, params, method, rtol, atol, h, h_max, max_steps,
     """
     t_out, stops, seg = _grid(scn, output_dt, method in _DENSE, params,
                               extra_breaks=ts[1:-1])
-    _, pp, pr, _, pw, pd = _packed("passive", scn, params)
-    kinds = np.array([_ig.ROAD_KINDS[scn.road.kind], _ig.CONTROLLER_KINDS["held"]],
-                     dtype=np.int64)
+    held = get_controller("held")
+    kinds, pp, pr, _, pw, pd = packed_loop(held, scn, params | held.loop_params(scn))
     T_end = scn.duration
     si = np.searchsorted(stops, ts - _TOL * max(1.0, T_end))
     jo = _interval_slices(t_out, ts, T_end)
-    nout = len(output_labels("passive", scn))
+    nout = len(output_labels(held, scn))
     mcode = _ig.METHODS[method]
     hmax = math.inf if h_max is None else float(h_max)
     # a held loop is smooth on an interval: try it in one step first, unless
@@ -253,34 +252,42 @@ def _control_stepper(scn, method, rtol, atol, h_max, output_dt, ts):
     return t_out, step
 
 
-def _controller_kernel(controller: str, scn: Scenario, pc: np.ndarray
+def _controller_kernel(spec: ControllerSpec, scn: Scenario, pc: np.ndarray
                        ) -> tuple[int, Callable, Callable]:
     """The number of controller outputs, ``law(t, measured, w, dw)`` and ``load``.
 
     ``law`` returns the controller's outputs (``u`` first, in the order of its
-    block's outputs) at one sample and, for the FACs, writes the weights' rate
-    into ``dw``; ``load(t, measured, w, dw)`` loads the compiled code ``law``
-    runs and returns the seconds it took (:func:`ppfctl._jit.load`).
+    block's outputs) at one sample and, for a controller with states, writes
+    their rate into ``dw``; ``load(t, measured, w, dw)`` loads the compiled
+    code ``law`` runs and returns the seconds it took (:func:`ppfctl._jit.load`).
+    ``measured`` is ``[x1, x2, x3, x4, y1, y2]``: a user's controller may
+    measure only these in a sampled run.
     """
-    if controller == "proposed":
-        return (12, lambda t, m, w, dw: proposed_law(t, m, pc),
-                lambda t, m, w, dw: _jit_load(proposed_law, t, m, pc))
-    if controller in ("fac", "fac-ppf"):
-        n_out = 5 if controller == "fac-ppf" else 4
-        phi = np.empty(fac_nstates(scn.fac.n_sets))
+    if spec.sampled_law is not None:
+        return spec.sampled_law(scn, pc)
+    order = PLANT_STATES + REFERENCE_STATES
+    bad = [m for m in spec.measurements if m not in order]
+    if bad:
+        raise ValueError(f"controller {spec.name!r}: measurement {bad[0]!r} is not "
+                         "sampled; a sampled run measures " + ", ".join(order))
+    idx = np.array([order.index(m) for m in spec.measurements], dtype=np.int64)
+    p = spec.kernel_params(loop_params(spec, scn))
+    update, output = spec.update, spec.output
 
-        def fac(t, m, w, dw):
-            fac_update_into(dw, t, w, m, pc, phi)
-            return fac_law(t, m, w, pc, phi)[:n_out]
+    def law(t, m, w, dw):
+        u = m[idx]
+        if update is not None:
+            dw[:] = update(t, w, u, p)
+        return tuple(np.asarray(output(t, w, u, p), dtype=float))
 
-        def load(t, m, w, dw):
-            return (_jit_load(fac_update_into, dw, t, w, m, pc, phi)
-                    + _jit_load(fac_law, t, m, w, pc, phi))
-        return n_out, fac, load
-    return 1, lambda t, m, w, dw: (0.0,), lambda t, m, w, dw: 0.0
+    def load(t, m, w, dw):
+        t0 = time.perf_counter()
+        law(t, m, w, dw.copy())
+        return time.perf_counter() - t0
+    return len(spec.outputs), law, load
 
 
-def simulate_sampled(scn: Scenario, controller: str = "proposed", *,
+def simulate_sampled(scn: Scenario, controller="proposed", *,
                      engine: str = "default", method: str = "auto", rtol: float = 1e-6,
                      atol: float = 1e-9, output_dt: float = 1e-3, h: float | None = None,
                      h_max: float | None = None, max_steps: int = 50_000_000
@@ -294,8 +301,9 @@ def simulate_sampled(scn: Scenario, controller: str = "proposed", *,
     ----------
     scn : Scenario
         With ``actuator.period`` set (:class:`~ppfctl.params.ActuatorParams`).
-    controller : {"proposed", "passive", "fac", "fac-ppf"}
-        The controller whose kernel is evaluated at each sample.
+    controller : str or ControllerSpec
+        The controller whose kernel is evaluated at each sample (as
+        :func:`ppfctl.simulate` takes it).
     engine : {"default", "control"}
         Integrator of the sample intervals: the compiled
         :func:`~ppfctl.integrators.integrate`, or python-control's
@@ -329,20 +337,21 @@ def simulate_sampled(scn: Scenario, controller: str = "proposed", *,
     >>> r.completed, r.stats["samples"], float(r.outputs["u"].max())
     (True, 101, 0.0)
     """
-    _validate(controller, engine, method, rtol, atol, output_dt, h, h_max, max_steps)
+    spec = resolve_controller(controller)
+    validate_options(engine, method, rtol, atol, output_dt, h, h_max, max_steps)
     act = scn.actuator
     ts = sample_instants(act, scn.duration, output_dt)
     if method == "auto":
         method = "dopri5"
-    params = loop_params(controller, scn)
-    kinds_c, _, _, pc, _, _ = _packed(controller, scn, params)
+    params = loop_params(spec, scn)
+    kinds_c, _, _, pc, _, _ = packed_loop(spec, scn, params)
     if engine == "control":
         t_out, step = _control_stepper(scn, method, rtol, atol, h_max, output_dt, ts)
     else:
         t_out, step = _default_stepper(scn, params, method, rtol, atol, h,
                                        h_max, max_steps, output_dt, ts)
-    n_out, law, load_law = _controller_kernel(controller, scn, pc)
-    nw = fac_nstates(scn.fac.n_sets) if controller in ("fac", "fac-ppf") else 0
+    n_out, law, load_law = _controller_kernel(spec, scn, pc)
+    nw = len(spec.state_names(scn))
     w = np.zeros(nw)  # no prior knowledge of the nonlinearity, as continuous
     dw = np.zeros(nw)
     n_samples = ts.size - 1
@@ -353,7 +362,7 @@ def simulate_sampled(scn: Scenario, controller: str = "proposed", *,
         noise = np.random.default_rng(act.noise_seed).standard_normal((n_samples, 4)) * std
     random_road = isinstance(scn.road, RandomRoad)
     X = np.array(scn.x0 + scn.y0 + ((0.0,) if random_road else ()))
-    clip = controller in ("proposed", "fac-ppf") and scn.controller.on_breach == "clip"
+    clip = spec.clips and scn.controller.on_breach == "clip"
     held = pack_held(held_params(lag_hz=act.lag_hz))  # the actuator starts at rest
     measured = np.empty(6)
     parts_t, parts_y, parts_x = [], [], []
@@ -404,12 +413,12 @@ def simulate_sampled(scn: Scenario, controller: str = "proposed", *,
                 break
             w += float(ts[k + 1] - t) * dw
             X = X_end
-    labels = output_labels(controller, scn)
-    slabels = state_labels(controller, scn)
+    labels = output_labels(spec, scn)
+    slabels = state_labels(spec, scn)
     if parts_t:
         # the held loop has the passive loop's signals: the controller's other
         # outputs follow its "u", its weights the reference states
-        iu = output_labels("passive", scn).index("u") + 1
+        iu = output_labels(get_controller("held"), scn).index("u") + 1
         iw = len(PLANT_STATES) + len(REFERENCE_STATES)
         Th = np.concatenate(parts_t)
         Yh = np.hstack(parts_y)
@@ -421,7 +430,7 @@ def simulate_sampled(scn: Scenario, controller: str = "proposed", *,
     if status == _ig.OK:
         completed, message = True, "reached the end of the horizon"
     else:
-        completed, message, report = _stop_report(status, t_event, step_index, worst, scn,
+        completed, message, report = stop_report(status, t_event, step_index, worst, scn,
                                                   X_last, False)
         if status == _ig.BREACH:
             message += " (at a sample, on the measured states)"
@@ -434,7 +443,8 @@ def simulate_sampled(scn: Scenario, controller: str = "proposed", *,
     stats = {"accepted_steps": int(counters[0]), "rejected_steps": int(counters[1]),
              "rhs_evaluations": int(counters[2]), "samples": n_done}
     return SimulationResult(Th, Y, XS, output_labels=labels, state_labels=slabels,
-                            scenario=scn, controller=controller, engine=engine,
+                            scenario=scn, controller=spec.name, controller_spec=spec,
+                            engine=engine,
                             method=method, completed=completed, message=message,
                             funnel_breach=breach, clipped=bool(clip and breach),
                             worst_funnel_ratio=worst, timing=timing, stats=stats)

@@ -26,13 +26,12 @@ import numpy as np
 
 from . import integrators as _ig
 from ._jit import load as _jit_load
-from .closedloop import (_check_controller, closed_loop, loop_params, output_labels,
-                         state_labels)
-from .controllers import pack_fac, pack_proposed
+from .closedloop import closed_loop, loop_params, output_labels, state_labels
 from .metrics import METRIC_NAMES, run_metrics
 from .params import (BumpRoad, FileRoad, RandomRoad, Scenario, paper_scenario)
 from .plant import pack_plant
 from .reference import pack_reference
+from .registry import ControllerSpec, resolve_controller
 
 __all__ = ["SimulationResult", "simulate", "simulate_summary", "ENGINES", "resolve_scenario",
            "TIMING_FIELDS", "warm_up"]
@@ -81,7 +80,9 @@ class SimulationResult(control.TimeResponseData):
     scenario : Scenario
         What was simulated.
     controller, engine : str
-        How.
+        How (the controller's registry name).
+    controller_spec : ControllerSpec
+        The controller's spec (:mod:`ppfctl.registry`).
     method : {"radau", "ros23", "dopri5", "rk4", "euler"}
         The integrator, in :func:`simulate`'s vocabulary for both engines
         (``"auto"`` resolved).
@@ -100,7 +101,7 @@ class SimulationResult(control.TimeResponseData):
     def __init__(self, time_, outputs, states, *, output_labels, state_labels,
                  scenario, controller, engine, method, completed, message,
                  funnel_breach, clipped, worst_funnel_ratio, timing, stats,
-                 sysname="closed_loop"):
+                 sysname="closed_loop", controller_spec=None):
         super().__init__(time_, outputs, states, None, issiso=False,
                          output_labels=list(output_labels),
                          state_labels=list(state_labels), title=f"{controller} on "
@@ -108,6 +109,8 @@ class SimulationResult(control.TimeResponseData):
                          message=message, return_x=True)
         self.scenario = scenario
         self.controller = controller
+        self.controller_spec = (resolve_controller(controller) if controller_spec is None
+                                else controller_spec)
         self.engine = engine
         self.method = method
         self.completed = bool(completed)
@@ -200,15 +203,11 @@ def resolve_scenario(scenario: Scenario | str = "random", *,
     return scn
 
 
-#: Controllers with funnels (their breaches are detected; ``controller.on_breach``).
-_PPF_CONTROLLERS = ("proposed", "fac-ppf")
-
-#: Loops integrated by Radau IIA under ``method="auto"``: the PPF loops, whose
-#: barrier makes them stiff near a funnel wall, and the FAC, whose
-#: lambda2 = 1e4 1/s is: dopri5 runs at its stability limit there and its
-#: step-size chatter reaches the acceleration (measured on the engines page of
-#: the user guide and in the benchmarks).
-_STIFF_CONTROLLERS = ("proposed", "fac", "fac-ppf")
+# Loops integrated by Radau IIA under ``method="auto"`` are those whose spec is
+# ``stiff``: the PPF loops, whose barrier makes them stiff near a funnel wall,
+# and the FAC, whose lambda2 = 1e4 1/s is: dopri5 runs at its stability limit
+# there and its step-size chatter reaches the acceleration (measured on the
+# engines page of the user guide and in the benchmarks).
 
 #: Methods whose steps may cross output instants (cubic Hermite dense output).
 _DENSE = ("dopri5",)
@@ -262,20 +261,27 @@ def _grid(scn: Scenario, output_dt: float, dense: bool, params: dict,
     return t_out, stops, np.ascontiguousarray(seg, dtype=float)
 
 
-def _packed(controller: str, scn: Scenario, params: dict):
+def packed_loop(spec: ControllerSpec, scn: Scenario, params: dict) -> tuple:
+    """The compiled engine's ``(kinds, pp, pr, pc, pw, pd)`` of a loop.
+
+    From the loop's ``params`` (:func:`~ppfctl.closedloop.loop_params`): the
+    road and controller kernel codes (:data:`ppfctl.integrators.ROAD_KINDS`,
+    :data:`~ppfctl.integrators.KERNELS`) and the packed vectors of the plant,
+    reference, controller (:meth:`~ppfctl.registry.ControllerSpec.packed`),
+    road and disturbance.
+    """
     pp = pack_plant(params)
     pr = pack_reference(params)
-    pc = (pack_proposed(params) if controller == "proposed" else
-          pack_fac(params) if controller in ("fac", "fac-ppf") else np.zeros(1))
+    pc = spec.packed(scn, params)
     pw = np.asarray(params["road.p"], dtype=float)
     pd = np.asarray(params["disturbance.p"], dtype=float)
-    kinds = np.array([_ig.ROAD_KINDS[scn.road.kind], _ig.CONTROLLER_KINDS[controller]],
+    kinds = np.array([_ig.ROAD_KINDS[scn.road.kind], _ig.KERNELS[spec.kernel]],
                      dtype=np.int64)
     return kinds, pp, pr, pc, pw, pd
 
 
-def _validate(controller, engine, method, rtol, atol, output_dt, h, h_max, max_steps):
-    _check_controller(controller)
+def validate_options(engine, method, rtol, atol, output_dt, h, h_max, max_steps) -> None:
+    """ValueError naming the first invalid option of :func:`simulate`."""
     if engine not in ENGINES:
         raise ValueError(f"engine = {engine!r} is invalid: must be one of "
                          + ", ".join(repr(e) for e in ENGINES))
@@ -299,8 +305,12 @@ def _validate(controller, engine, method, rtol, atol, output_dt, h, h_max, max_s
         raise ValueError(f"max_steps = {max_steps!r} is invalid: must be an integer > 0")
 
 
-def _stop_report(status, t_event, step_index, worst, scn, X_last, clip):
-    """Turn the integrator's status into (completed, message, funnel_breach)."""
+def stop_report(status, t_event, step_index, worst, scn, X_last, clip) -> tuple:
+    """Turn the integrator's status into ``(completed, message, funnel_breach)``.
+
+    `X_last` is the last recorded state (None: nothing recorded), `clip`
+    whether the controller clips a breach.
+    """
     if status == _ig.OK:
         return True, "reached the end of the horizon", None
     if status == _ig.MAX_STEPS:
@@ -339,8 +349,11 @@ def simulate(scenario: Scenario | str = "random", controller: str = "proposed", 
     ----------
     scenario : Scenario or {"random", "bump", "sine"}
         Parameter set, road and initial state (:func:`~ppfctl.params.paper_scenario`).
-    controller : {"proposed", "passive", "fac", "fac-ppf"}
-        Controller block (:func:`~ppfctl.closedloop.closed_loop`).
+    controller : str, ControllerSpec, control.StateSpace or (K, measurements)
+        Controller (:func:`~ppfctl.closedloop.closed_loop`): a registered name
+        (``"proposed"``, ``"passive"``, ``"fac"``, ``"fac-ppf"`` or a user's),
+        or a user's controller (:mod:`ppfctl.registry`), whose parameters
+        take `overrides` as ``controller.<name>``.
     speed_kmh, duration, seed, x0, disturbance : optional
         Shorthands for the overrides ``road.speed_kmh``, ``duration``,
         ``road.seed``, ``x0`` and ``disturbance.enabled``.
@@ -350,8 +363,9 @@ def simulate(scenario: Scenario | str = "random", controller: str = "proposed", 
         The compiled engine, or python-control's ``input_output_response``.
     method : {"auto", "radau", "ros23", "dopri5", "rk4", "euler"}
         Integrator of the default engine; ``"auto"`` is ``"radau"`` (Radau IIA,
-        order 5, for stiff problems) for the proposed, FAC and FAC-with-PPF
-        loops and ``"dopri5"`` for the passive loop. The control engine takes
+        order 5, for stiff problems) for the loops whose controller's spec is
+        ``stiff`` (the proposed, FAC and FAC-with-PPF loops) and ``"dopri5"``
+        for the others (the passive loop). The control engine takes
         ``"auto"``, ``"radau"`` or ``"dopri5"`` and integrates with SciPy's
         counterparts, ``"Radau"`` and ``"RK45"`` (``stats["solve_ivp_method"]``);
         ``result.method`` names the method in this vocabulary for both engines.
@@ -467,42 +481,49 @@ def _run(scenario, controller, *, speed_kmh=None, duration=None, seed=None, x0=N
     """One run of :func:`simulate` as the keyword arguments of :class:`SimulationResult`
     (a sampled controller's run, from :func:`ppfctl.sampled.simulate_sampled`, as
     the result itself)."""
-    _validate(controller, engine, method, rtol, atol, output_dt, h, h_max, max_steps)
+    spec, overrides = resolve_controller(controller).split_overrides(overrides)
+    validate_options(engine, method, rtol, atol, output_dt, h, h_max, max_steps)
     scn = resolve_scenario(scenario, speed_kmh=speed_kmh, duration=duration, seed=seed,
                            x0=x0, disturbance=disturbance, overrides=overrides)
     if scn.actuator.sampled:
         from .sampled import simulate_sampled  # it builds on this module
 
-        return simulate_sampled(scn, controller, engine=engine, method=method, rtol=rtol,
+        return simulate_sampled(scn, spec, engine=engine, method=method, rtol=rtol,
                                 atol=atol, output_dt=output_dt, h=h, h_max=h_max,
                                 max_steps=max_steps)
     if method == "auto":
-        # Radau for the stiff loops (_STIFF_CONTROLLERS), dopri5 for passive
-        method = "radau" if controller in _STIFF_CONTROLLERS else "dopri5"
-    slabels = state_labels(controller, scn)
-    n_ctrl = len(slabels) - 6 - (1 if isinstance(scn.road, RandomRoad) else 0)
+        method = "radau" if spec.stiff else "dopri5"
+    slabels = state_labels(spec, scn)
+    n_ctrl = len(spec.state_names(scn))
     # initial FAC weights are zero (no prior knowledge of the nonlinearity)
     X0 = np.array(scn.x0 + scn.y0 + (0.0,) * n_ctrl
                   + ((0.0,) if isinstance(scn.road, RandomRoad) else ()))
-    labels = output_labels(controller, scn)
+    labels = output_labels(spec, scn)
     if engine == "control":
-        return _simulate_control(scn, controller, X0, labels, slabels, method, rtol,
+        return _simulate_control(scn, spec, X0, labels, slabels, method, rtol,
                                  atol, output_dt, h_max)
-    params = loop_params(controller, scn)
+    params = loop_params(spec, scn)
     t_out, stops, seg = _grid(scn, output_dt, method in _DENSE, params)
-    kinds, pp, pr, pc, pw, pd = _packed(controller, scn, params)
-    clip = controller in _PPF_CONTROLLERS and scn.controller.on_breach == "clip"
+    kinds, pp, pr, pc, pw, pd = packed_loop(spec, scn, params)
+    clip = spec.clips and scn.controller.on_breach == "clip"
     h0 = h if h is not None else (1e-4 if method == "dopri5" else 1e-5)
     hmax = math.inf if h_max is None else h_max
     args = (_ig.METHODS[method], stops, seg, t_out, X0, float(rtol), float(atol), float(h0),
             float(hmax), int(max_steps), clip, kinds, pp, pr, pc, pw, pd, len(labels))
-    compile_s = _ig.load_integrate(*args)
+    callbacks, compile_s = spec.callbacks()
+    compile_s += _ig.load_integrate(*args, callbacks=callbacks)
     with _Stopwatch(compile_s) as timing:
         T, Y, XS, status, t_event, step_index, breach_t, breach_step, worst, counters = \
-            _ig.integrate(*args)
+            _ig.integrate(*args, callbacks=callbacks)
     X_last = XS[:, -1] if XS.shape[1] else None
-    completed, message, breach = _stop_report(status, t_event, step_index, worst,
-                                              scn, X_last, clip)
+    completed, message, breach = stop_report(status, t_event, step_index, worst,
+                                             scn, X_last, clip)
+    if spec.kernel == "user" and spec.funnels:
+        T, Y, XS, worst, cut = _cut_at_user_breach(spec, scn, labels, T, Y, XS)
+        if cut is not None:
+            completed, breach = False, cut
+            message = (f"funnel breach: {cut['signal']} reached its wall at "
+                       f"t = {cut['time']:.6g} s")
     if clip and breach_step:
         breach = {"signal": f"xi{breach_step}", "time": float(breach_t)}
         message += (f"; xi{breach_step} breached its funnel at t = {breach_t:.6g} s "
@@ -510,13 +531,47 @@ def _run(scenario, controller, *, speed_kmh=None, duration=None, seed=None, x0=N
     stats = {"accepted_steps": int(counters[0]), "rejected_steps": int(counters[1]),
              "rhs_evaluations": int(counters[2])}
     return dict(time_=T, outputs=Y, states=XS, output_labels=labels, state_labels=slabels,
-                scenario=scn, controller=controller, engine=engine, method=method,
-                completed=completed, message=message, funnel_breach=breach,
+                scenario=scn, controller=spec.name, controller_spec=spec, engine=engine,
+                method=method, completed=completed, message=message, funnel_breach=breach,
                 clipped=bool(clip and breach_step), worst_funnel_ratio=worst,
                 timing=timing, stats=stats)
 
 
-def _simulate_control(scn, controller, X0, labels, slabels, method, rtol, atol,
+def funnel_ratios(spec: ControllerSpec, scn: Scenario, labels, Y: np.ndarray) -> np.ndarray:
+    """Each funnel signal's distance to its wall at the recorded samples (a
+    breach is >= 1; NaN counts as inf): one row per ``spec.funnels``.
+
+    The built-ins' are :math:`\\xi_i/\\delta_U` or :math:`-\\xi_i/\\delta_L` with
+    the funnels of ``controller.ppf1..3``; a user's are ``|value|``.
+    """
+    rows = []
+    deltas = scn.controller.ppfs() if spec.kernel != "user" else ()
+    for i, name in enumerate(spec.funnels):
+        v = Y[labels.index(name)]
+        with np.errstate(invalid="ignore"):
+            if deltas:
+                f = deltas[i]
+                rows.append(np.where(v >= 0, v / f.delta_U, -v / f.delta_L))
+            else:
+                rows.append(np.abs(v))
+    R = np.vstack(rows) if rows else np.zeros((0, Y.shape[1]))
+    return np.where(np.isfinite(R), R, np.inf)
+
+
+def _cut_at_user_breach(spec, scn, labels, T, Y, XS):
+    """A user's run cut before the first sample at or beyond a funnel wall;
+    ``(T, Y, XS, worst, breach or None)``."""
+    R = funnel_ratios(spec, scn, labels, Y)
+    bad = np.any(R >= 1.0, axis=0)
+    k = int(np.argmax(bad)) if np.any(bad) else T.size
+    worst = float(np.max(R[:, :k])) if k else 0.0
+    if k == T.size:
+        return T, Y, XS, worst, None
+    sig = spec.funnels[int(np.argmax(R[:, k]))]
+    return T[:k], Y[:, :k], XS[:, :k], worst, {"signal": sig, "time": float(T[k])}
+
+
+def _simulate_control(scn, spec, X0, labels, slabels, method, rtol, atol,
                       output_dt, h_max):
     """python-control's path: ``input_output_response`` on the interconnect.
 
@@ -525,9 +580,9 @@ def _simulate_control(scn, controller, X0, labels, slabels, method, rtol, atol,
     stage beyond the wall cannot put NaN into python-control's static loop
     (which would raise "algebraic loop detected").
     """
-    stop_at_wall = controller in _PPF_CONTROLLERS and scn.controller.on_breach == "stop"
+    stop_at_wall = spec.clips and scn.controller.on_breach == "stop"
     sim_scn = scn.with_overrides({"controller.on_breach": "clip"}) if stop_at_wall else scn
-    sys = closed_loop(controller, sim_scn)
+    sys = closed_loop(spec, sim_scn)
     n = int(math.floor(scn.duration / output_dt + 1e-9))
     T = np.arange(n + 1) * output_dt
     if scn.duration - T[-1] > 1e-12:
@@ -538,7 +593,7 @@ def _simulate_control(scn, controller, X0, labels, slabels, method, rtol, atol,
     elif isinstance(scn.road, RandomRoad):
         kw["max_step"] = scn.road.hold_time  # do not step over a whole held sample
     if stop_at_wall:
-        kinds, _, _, pc, _, _ = _packed(controller, scn, loop_params(controller, scn))
+        kinds, _, _, pc, _, _ = packed_loop(spec, scn, loop_params(spec, scn))
         calls = []  # (|g|, t, step) of every evaluation: the root is the event
 
         def wall(t, x):
@@ -573,24 +628,19 @@ def _simulate_control(scn, controller, X0, labels, slabels, method, rtol, atol,
     # find the first sample outside a funnel or not finite, and cut there
     bad = ~np.all(np.isfinite(Y), axis=0)
     worst, breach, message = 0.0, None, (resp.message or "")
-    if controller in _PPF_CONTROLLERS:
-        c = scn.controller
-        ratios = []
-        for i, f in enumerate(c.ppfs()[:3 if controller == "proposed" else 1], start=1):
-            xi = Y[labels.index(f"xi{i}")]
-            with np.errstate(invalid="ignore"):
-                ratios.append(np.where(xi >= 0, xi / f.delta_U, -xi / f.delta_L))
-        R = np.vstack(ratios)
-        R = np.where(np.isfinite(R), R, np.inf)
+    if spec.funnels:
+        R = funnel_ratios(spec, scn, labels, Y)
         bad |= np.any(R >= 1.0, axis=0)
         good = ~bad
         if np.any(good):
             worst = float(np.max(R[:, good]))
         if np.any(bad):
             k = int(np.argmax(bad))
-            step = int(np.argmax(R[:, k])) + 1
-            breach = {"signal": f"xi{step}", "time": float(tt[k])}
-            message = f"funnel breach: xi{step} left (-delta_L, delta_U) at t = {tt[k]:.6g} s"
+            sig = spec.funnels[int(np.argmax(R[:, k]))]
+            breach = {"signal": sig, "time": float(tt[k])}
+            message = (f"funnel breach: {sig} left (-delta_L, delta_U) at t = {tt[k]:.6g} s"
+                       if spec.kernel != "user" else
+                       f"funnel breach: {sig} reached its wall at t = {tt[k]:.6g} s")
     if stop_at_wall and breach is None and resp.success and tt.size < T.size:
         # the terminal event fired: its time is the evaluation nearest the root
         _, t_ev, step = min(c for c in calls if c[1] >= tt[-1])
@@ -604,7 +654,7 @@ def _simulate_control(scn, controller, X0, labels, slabels, method, rtol, atol,
         message = f"integration failed at t = {tt[max(k_end - 1, 0)]:.6g} s: {message}"
     return dict(time_=tt[:k_end], outputs=Y[:, :k_end], states=XS[:, :k_end],
                 output_labels=labels, state_labels=slabels, scenario=scn,
-                controller=controller, engine="control", method=method, completed=completed,
+                controller=spec.name, controller_spec=spec, engine="control", method=method, completed=completed,
                 message=message, funnel_breach=breach, clipped=False,
                 worst_funnel_ratio=worst, timing=timing,
                 stats={"rhs_evaluations": None, "solve_ivp_method": ivp})

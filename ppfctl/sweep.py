@@ -31,7 +31,7 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
-from .closedloop import CONTROLLERS
+from .registry import controller_names, get_controller
 from .metrics import METRIC_NAMES
 from .params import SCENARIOS, paper_scenario
 from .simulate import TIMING_FIELDS
@@ -104,7 +104,9 @@ class SweepGrid:
     Parameters
     ----------
     controllers : tuple of str
-        Subset of :data:`ppfctl.closedloop.CONTROLLERS`.
+        Registered controller names (:func:`ppfctl.registry.controller_names`;
+        a user's controller once :func:`~ppfctl.registry.register_controller`
+        has registered it).
     speeds_kmh : tuple of float
         Road speeds.
     seeds : tuple of int
@@ -150,9 +152,9 @@ class SweepGrid:
             if not getattr(self, name):
                 raise ValueError(f"{name} is empty: the grid has no runs")
         for c in self.controllers:
-            if c not in CONTROLLERS:
+            if c not in controller_names():
                 raise ValueError(f"controller = {c!r} is invalid: must be one of "
-                                 + ", ".join(CONTROLLERS))
+                                 + ", ".join(controller_names()))
         for v in self.speeds_kmh:
             if not (math.isfinite(v) and v > 0):
                 raise ValueError(f"speed = {v!r} is invalid: must be > 0")
@@ -176,9 +178,12 @@ class SweepGrid:
                                  "--seeds or --duration")
             if not vals:
                 raise ValueError(f"--param {k} has no values: the grid has no runs")
-        # every combination of swept values must make a valid scenario
+        # every combination of swept values must make a valid scenario, each
+        # controller taking its own parameters (a user's) from it
         for combo in itertools.product(*[v for _, v in self.params]):
-            base.with_overrides(dict(zip(keys, combo)))
+            for c in self.controllers:
+                base.with_overrides(get_controller(c).split_overrides(
+                    dict(zip(keys, combo)))[1])
 
     def param_keys(self) -> list[str]:
         """The swept parameter keys, in column order."""

@@ -189,7 +189,7 @@ def verify(result, stability: bool = True) -> VerificationReport:
     t = np.asarray(result.time)
     report = VerificationReport()
     conds = report.conditions
-    if result.controller == "proposed":
+    if "theorem1" in result.controller_spec.verifications:
         report.initial_conditions = initial_conditions(scn)
         for i, f in enumerate(scn.controller.ppfs(), start=1):
             xi = result.outputs[f"xi{i}"]
@@ -215,5 +215,5 @@ def verify(result, stability: bool = True) -> VerificationReport:
                            result.t_end, scn.duration, result.t_end - scn.duration,
                            fb["time"] if fb else None, result.message))
     if stability:
-        conds.append(local_stability(result.controller, scn))
+        conds.append(local_stability(result.controller_spec, scn))
     return report
