@@ -140,7 +140,7 @@ def _out_dir(path: str) -> str:
 def build_parser() -> argparse.ArgumentParser:
     """The ``ppfctl`` argument parser (also used to document the CLI)."""
     from .closedloop import CONTROLLERS
-    from .simulate import ENGINES, _METHODS
+    from .simulate import ENGINES, METHODS
 
     ctrl_help = ("a registered controller (" + ", ".join(CONTROLLERS) + ") or a user's, "
                  "module:attr naming a ControllerSpec, a control.StateSpace or (K, "
@@ -170,7 +170,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--x0", type=_x0, metavar="x1,x2,x3,x4", help="plant initial state")
     _params_arg(s)
     s.add_argument("--engine", choices=ENGINES, default="default")
-    s.add_argument("--method", choices=_METHODS, default="auto")
+    s.add_argument("--method", choices=METHODS, default="auto")
     s.add_argument("--rtol", type=_positive_float("--rtol"), default=1e-6)
     s.add_argument("--atol", type=_positive_float("--atol"), default=1e-9)
     s.add_argument("--output-dt", type=_positive_float("--output-dt"), default=1e-3,

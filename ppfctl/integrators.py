@@ -14,6 +14,22 @@ instants. A held value is constant on each interval, so no step straddles a
 jump. dopri5's steps may cross output instants, which it interpolates (cubic
 Hermite on the step's end values and slopes).
 
+Controllers
+-----------
+The controller's kernel is chosen by its spec (:mod:`ppfctl.registry`), not
+by its name: the built-ins' kernels (:data:`KERNELS`) are compiled into the
+engine and inlined into the right-hand side, as before the registry; a
+user's kernels reach it as numba first-class functions, C callbacks of one
+signature (:mod:`ppfctl.userkernels`), carried in place of ``full``. The
+built-ins keep their inlined path because it is their measured speed (the
+passive and proposed loops' per-step code keeps no reference counts, see
+``ppfctl._jit``); routing them through callbacks would only add a call per
+evaluation. Every user's controller shares one compiled entry point
+(:func:`_integrate_user`, cached on disk), so a new controller costs the
+compilation of its own small kernels only. The loop's offsets (the
+reference's and the controller's states, the controller's outputs) are
+taken from the blocks' labels, the order of :func:`ppfctl.closed_loop`.
+
 Methods
 -------
 ``"radau"``

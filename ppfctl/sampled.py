@@ -58,8 +58,8 @@ from .plant import PLANT_STATES
 from .reference import REFERENCE_STATES
 from .registry import ControllerSpec, get_controller, resolve_controller
 from ._jit import load as _jit_load
-from .simulate import (_DENSE, _SCIPY_METHOD, SimulationResult, _grid, _Stopwatch,
-                       packed_loop, stop_report, validate_options)
+from .simulate import (DENSE_METHODS, SCIPY_METHODS, SimulationResult, Stopwatch,
+                       output_grid, packed_loop, stop_report, validate_options)
 
 __all__ = ["sample_instants", "held_loop", "simulate_sampled"]
 
@@ -170,7 +170,7 @@ def _default_stepper(scn, params, method, rtol, atol, h, h_max, max_steps,
     ``step(k, X, pc_held, load=True)`` only loads the compiled code that
     call would run and returns the seconds it took.
     """
-    t_out, stops, seg = _grid(scn, output_dt, method in _DENSE, params,
+    t_out, stops, seg = output_grid(scn, output_dt, method in DENSE_METHODS, params,
                               extra_breaks=ts[1:-1])
     held = get_controller("held")
     kinds, pp, pr, _, pw, pd = packed_loop(held, scn, params | held.loop_params(scn))
@@ -238,7 +238,7 @@ def _control_stepper(scn, method, rtol, atol, h_max, output_dt, ts):
         tt = np.concatenate(([t0] * first, to, [t1] * last))
         tt[0], tt[-1] = t0, t1
         resp = control.input_output_response(
-            sys, tt, 0.0, X, params=unpack_held(pc), solve_ivp_method=_SCIPY_METHOD[method],
+            sys, tt, 0.0, X, params=unpack_held(pc), solve_ivp_method=SCIPY_METHODS[method],
             solve_ivp_kwargs=kw, return_x=True)
         keep = slice(first, tt.size - last)
         Y = np.atleast_2d(resp.outputs)
@@ -380,7 +380,7 @@ def simulate_sampled(scn: Scenario, controller="proposed", *,
     compile_s = (load_law(t, measured, w, dw) + step(0, X, held, load=True)
                  + _jit_load(_ig.funnel_ratio, t, measured, kinds_c, pc)
                  + _jit_load(held_force, t, held))
-    with _Stopwatch(compile_s) as timing:
+    with Stopwatch(compile_s) as timing:
         for k in range(n_samples):
             t = float(ts[k])
             measured[:4] = X[:4] + noise[k]

@@ -33,17 +33,20 @@ from .plant import pack_plant
 from .reference import pack_reference
 from .registry import ControllerSpec, resolve_controller
 
-__all__ = ["SimulationResult", "simulate", "simulate_summary", "ENGINES", "resolve_scenario",
-           "TIMING_FIELDS", "warm_up"]
+__all__ = ["SimulationResult", "simulate", "simulate_summary", "ENGINES", "METHODS",
+           "SCIPY_METHODS", "DENSE_METHODS", "resolve_scenario", "TIMING_FIELDS", "warm_up",
+           "Stopwatch", "output_grid", "packed_loop", "validate_options", "stop_report",
+           "funnel_ratios"]
 
 ENGINES = ("default", "control")
 
 #: What a run's cost is reported as (``SimulationResult.metrics``, summaries).
 TIMING_FIELDS = ("engine_time_s", "engine_cpu_time_s", "compile_time_s")
-_METHODS = ("auto",) + tuple(_ig.METHODS)
+#: Values of :func:`simulate`'s ``method``.
+METHODS = ("auto",) + tuple(_ig.METHODS)
 #: SciPy's ``solve_ivp`` method behind each method ``engine="control"`` offers:
 #: both are the same Runge-Kutta pairs (Radau IIA order 5, Dormand-Prince 5(4)).
-_SCIPY_METHOD = {"radau": "Radau", "dopri5": "RK45"}
+SCIPY_METHODS = {"radau": "Radau", "dopri5": "RK45"}
 
 
 class SimulationResult(control.TimeResponseData):
@@ -142,7 +145,7 @@ def _metrics(time_, outputs, labels, timing: Mapping[str, float]) -> dict:
     return m
 
 
-class _Stopwatch(dict):
+class Stopwatch(dict):
     """The :data:`TIMING_FIELDS` of the code inside a ``with`` block.
 
     `compile_s` is what loading the compiled code took before the block.
@@ -151,7 +154,7 @@ class _Stopwatch(dict):
     def __init__(self, compile_s: float = 0.0) -> None:
         super().__init__(compile_time_s=float(compile_s))
 
-    def __enter__(self) -> "_Stopwatch":
+    def __enter__(self) -> "Stopwatch":
         self._start = (time.perf_counter(), time.thread_time())
         return self
 
@@ -210,11 +213,11 @@ def resolve_scenario(scenario: Scenario | str = "random", *,
 # engines page of the user guide and in the benchmarks).
 
 #: Methods whose steps may cross output instants (cubic Hermite dense output).
-_DENSE = ("dopri5",)
+DENSE_METHODS = ("dopri5",)
 
 
-def _grid(scn: Scenario, output_dt: float, dense: bool, params: dict,
-          extra_breaks: np.ndarray | None = None):
+def output_grid(scn: Scenario, output_dt: float, dense: bool, params: dict,
+                extra_breaks: np.ndarray | None = None) -> tuple:
     """Output instants, integration stops and the held noise value on each interval.
 
     `params` is the run's :func:`~ppfctl.closedloop.loop_params` (the noise
@@ -280,23 +283,24 @@ def packed_loop(spec: ControllerSpec, scn: Scenario, params: dict) -> tuple:
     return kinds, pp, pr, pc, pw, pd
 
 
-def validate_options(engine, method, rtol, atol, output_dt, h, h_max, max_steps) -> None:
+def validate_options(engine: str, method: str, rtol: float, atol: float, output_dt: float,
+                     h: float | None, h_max: float | None, max_steps: int) -> None:
     """ValueError naming the first invalid option of :func:`simulate`."""
     if engine not in ENGINES:
         raise ValueError(f"engine = {engine!r} is invalid: must be one of "
                          + ", ".join(repr(e) for e in ENGINES))
-    if method not in _METHODS:
+    if method not in METHODS:
         raise ValueError(f"method = {method!r} is invalid: must be one of "
-                         + ", ".join(repr(m) for m in _METHODS))
+                         + ", ".join(repr(m) for m in METHODS))
     for name, v in (("rtol", rtol), ("atol", atol), ("output_dt", output_dt)):
         if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
             raise ValueError(f"{name} = {v!r} is invalid: must be a finite number > 0")
     for name, v in (("h", h), ("h_max", h_max)):
         if v is not None and not (math.isfinite(v) and v > 0):
             raise ValueError(f"{name} = {v!r} is invalid: must be a finite number > 0")
-    if engine == "control" and method not in ("auto",) + tuple(_SCIPY_METHOD):
+    if engine == "control" and method not in ("auto",) + tuple(SCIPY_METHODS):
         raise ValueError(f"method = {method!r} is invalid for engine = 'control': must be "
-                         "one of 'auto', " + ", ".join(repr(m) for m in _SCIPY_METHOD)
+                         "one of 'auto', " + ", ".join(repr(m) for m in SCIPY_METHODS)
                          + " (SciPy's solve_ivp has no counterpart of the others)")
     if method in ("rk4", "euler") and h is None:
         raise ValueError(f"h = None is invalid for method = {method!r}: a fixed-step "
@@ -305,7 +309,8 @@ def validate_options(engine, method, rtol, atol, output_dt, h, h_max, max_steps)
         raise ValueError(f"max_steps = {max_steps!r} is invalid: must be an integer > 0")
 
 
-def stop_report(status, t_event, step_index, worst, scn, X_last, clip) -> tuple:
+def stop_report(status: int, t_event: float, step_index: int, worst: float, scn: Scenario,
+                X_last: np.ndarray | None, clip: bool) -> tuple:
     """Turn the integrator's status into ``(completed, message, funnel_breach)``.
 
     `X_last` is the last recorded state (None: nothing recorded), `clip`
@@ -505,7 +510,7 @@ def _run(scenario, controller, *, speed_kmh=None, duration=None, seed=None, x0=N
         return _simulate_control(scn, spec, X0, labels, slabels, method, rtol,
                                  atol, output_dt, h_max)
     params = loop_params(spec, scn)
-    t_out, stops, seg = _grid(scn, output_dt, method in _DENSE, params)
+    t_out, stops, seg = output_grid(scn, output_dt, method in DENSE_METHODS, params)
     kinds, pp, pr, pc, pw, pd = packed_loop(spec, scn, params)
     clip = spec.clips and scn.controller.on_breach == "clip"
     h0 = h if h is not None else (1e-4 if method == "dopri5" else 1e-5)
@@ -514,7 +519,7 @@ def _run(scenario, controller, *, speed_kmh=None, duration=None, seed=None, x0=N
             float(hmax), int(max_steps), clip, kinds, pp, pr, pc, pw, pd, len(labels))
     callbacks, compile_s = spec.callbacks()
     compile_s += _ig.load_integrate(*args, callbacks=callbacks)
-    with _Stopwatch(compile_s) as timing:
+    with Stopwatch(compile_s) as timing:
         T, Y, XS, status, t_event, step_index, breach_t, breach_step, worst, counters = \
             _ig.integrate(*args, callbacks=callbacks)
     X_last = XS[:, -1] if XS.shape[1] else None
@@ -606,14 +611,14 @@ def _simulate_control(scn, spec, X0, labels, slabels, method, rtol, atol,
         wall.terminal = True
         wall.direction = -1
         kw["events"] = [wall]
-    ivp = _SCIPY_METHOD[method]
+    ivp = SCIPY_METHODS[method]
     # one evaluation of the loop loads every compiled block function first
     t0 = time.perf_counter()
     sys.dynamics(0.0, X0, np.zeros(sys.ninputs))
     sys.output(0.0, X0, np.zeros(sys.ninputs))
     if stop_at_wall:
         _jit_load(_ig.funnel_ratio, 0.0, X0, kinds, pc)
-    timing = _Stopwatch(time.perf_counter() - t0)
+    timing = Stopwatch(time.perf_counter() - t0)
     with timing, np.errstate(invalid="ignore", divide="ignore"):
         try:
             resp = control.input_output_response(

@@ -182,3 +182,12 @@ def test_cli_loads_a_users_spec(tmp_path, monkeypatch, capsys):
     assert main(["simulate", "--controller", "my_ctrl:MISSING"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "cannot load it" in err[0] and "MISSING" in err[0]
+
+
+def test_registry_examples_run():
+    import doctest
+
+    import ppfctl.registry
+
+    result = doctest.testmod(ppfctl.registry)
+    assert result.attempted >= 5 and result.failed == 0
