@@ -60,7 +60,7 @@ from .plant import PLANT_OUTPUTS, PLANT_STATES, plant_accelerations, plant_outpu
 from .reference import R_BASE, REFERENCE_OUTPUTS, REFERENCE_STATES, reference_acceleration
 from .roads import (bump_road, disturbance, random_road_rate, road_acceleration, sine_road,
                     table_road)
-from .userkernels import JIT_ENABLED, U_NU, U_NY, U_HEAD
+from .userkernels import JIT_ENABLED, U_HEAD, U_NU, U_NY
 
 __all__ = ["ROAD_KINDS", "KERNELS", "SIGNAL_CODES", "METHODS", "COMMON", "FULL", "rhs", "rhs_into",
            "sample_outputs", "funnel_ratio", "integrate"]
@@ -116,7 +116,7 @@ def _road(t, X, omega, road_kind, pw, full):
     if road_kind == 1:
         return bump_road(t, pw)
     if full is not None:  # FULL
-        if road_kind == 3:
+        if _builtin_full(full) and road_kind == 3:
             return table_road(t, pw)
     return sine_road(t, pw)
 
@@ -134,6 +134,14 @@ def _fac_force(t, X, road_kind, pc, work):
     return fac_law(t, X, X[_C0:_C0 + nc], pc, work[:nc])[0]
 
 
+def _builtin_full(full):
+    """True for :data:`FULL`: the FAC, the file road and the other methods are
+    compiled in. False for a user's callbacks, so that their loop compiles
+    none of the FAC's out-of-line calls (whose reference counts would cost
+    the loop 3x its time, measured in ``benchmarks/``), and for COMMON."""
+    return full is not None and not isinstance(full, tuple)
+
+
 def _callback(full, i, t, X, work, pc, out):
     """Call callback ``full[i]`` of a user's kernels (:mod:`ppfctl.userkernels`)
     on the arrays; nothing when ``full`` is :data:`COMMON` or :data:`FULL`.
@@ -148,13 +156,31 @@ def _callback(full, i, t, X, work, pc, out):
 
 if JIT_ENABLED:
     from numba import types as _types
+    from numba.extending import intrinsic as _intrinsic
     from numba.extending import overload as _overload
+
+    @_intrinsic
+    def _data(typingctx, arr):
+        """The data pointer of a float64 array, read from its struct: unlike
+        ``arr.ctypes`` it takes no reference (two atomic updates per array
+        and call, measured at 3x a simple loop's time)."""
+        sig = _types.CPointer(_types.float64)(arr)
+
+        def codegen(context, builder, signature, args):
+            return context.make_array(signature.args[0])(context, builder, args[0]).data
+        return sig, codegen
+
+    @_overload(_builtin_full, inline="always")
+    def _builtin_full_typed(full):
+        if isinstance(full, (_types.NoneType, _types.BaseTuple)):
+            return lambda full: False
+        return lambda full: True
 
     @_overload(_callback, inline="always")
     def _callback_typed(full, i, t, X, work, pc, out):
         if isinstance(full, _types.BaseTuple):
             def call(full, i, t, X, work, pc, out):
-                full[i](t, X.ctypes, work.ctypes, pc.ctypes, out.ctypes)
+                full[i](t, _data(X), _data(work), _data(pc), _data(out))
             return call
         return lambda full, i, t, X, work, pc, out: None
 
@@ -203,7 +229,7 @@ def _force(t, X, zr, zr_dot, w, road_kind, ctrl_kind, pc, work, full):
     if ctrl_kind == 3:
         return held_force(t, pc)
     if full is not None:  # FULL
-        if ctrl_kind == 2:
+        if _builtin_full(full) and ctrl_kind == 2:
             return _fac_force(t, X, road_kind, pc, work)
         if ctrl_kind == _USER:
             return _user_outputs(t, X, zr, zr_dot, w, pc, work, full)
@@ -215,7 +241,7 @@ def _controller_rates(dX, t, X, road_kind, ctrl_kind, pc, work, full):
     """The controller's state rates into ``dX`` (the FAC's weights; a user's
     controller's states, its measurements still in ``work`` from :func:`_force`)."""
     if full is not None:  # FULL
-        if ctrl_kind == 2:
+        if _builtin_full(full) and ctrl_kind == 2:
             nc = _n_ctrl(X, road_kind)
             fac_update_into(dX[_C0:_C0 + nc], t, X[_C0:_C0 + nc], X, pc, work[:nc])
         if ctrl_kind == _USER:
@@ -379,7 +405,7 @@ def _funnel_ratio(t, X, kinds, pc, full):
     if ctrl_kind == 1:
         return _proposed_funnel_ratio(t, X, pc)
     if full is not None:  # FULL
-        if ctrl_kind == 2:
+        if _builtin_full(full) and ctrl_kind == 2:
             return _fac_funnel_ratio(t, X, pc)
     return 0.0, 0
 

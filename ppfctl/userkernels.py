@@ -108,9 +108,8 @@ def _wrap_update(fn: Callable):
     return cb
 
 
-@jit
-def _no_rates(t, x, u, p):
-    return np.zeros(0)
+def _no_update(t, Xp, wp, pp, outp):
+    """A static controller's update callback: no states, nothing to write."""
 
 
 _COMPILED: dict = {}
@@ -130,10 +129,11 @@ def compile_kernels(update: Callable | None, output: Callable) -> tuple[tuple, f
             nj = lambda f: f if hasattr(f, "py_func") else _nb.njit(  # noqa: E731
                 error_model="numpy")(f)
             upd = _nb.cfunc(SIGNATURE, error_model="numpy")(
-                _wrap_update(nj(update or _no_rates)))
+                _no_update if update is None else _wrap_update(nj(update)))
             out = _nb.cfunc(SIGNATURE, error_model="numpy")(_wrap_output(nj(output)))
         else:  # pragma: no cover
-            upd, out = _wrap_update(update or _no_rates), _wrap_output(output)
+            upd = _no_update if update is None else _wrap_update(update)
+            out = _wrap_output(output)
         _COMPILED[key] = (upd, out)
         return _COMPILED[key], time.perf_counter() - t0
     return _COMPILED[key], 0.0
