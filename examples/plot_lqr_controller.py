@@ -20,20 +20,20 @@ from ppfctl.plant import plant_block
 plant = plant_block()
 lin = control.linearize(plant, np.zeros(plant.nstates), np.zeros(plant.ninputs))
 A, B = lin.A, lin.B[:, [plant.input_labels.index("u")]]
-# weights: the body's velocity, the suspension's and the tyre's deflection
+# weights: the body's velocity and the suspension's deflection z1 = x1 - x3
 Q = np.diag([0.0, 1e4, 0.0, 0.0])
-Q += 1e6 * np.outer([1, 0, -1, 0], [1, 0, -1, 0])     # z1 = x1 - x3
+Q += 1e4 * np.outer([1, 0, -1, 0], [1, 0, -1, 0])
 K, _, _ = control.lqr(A, B, Q, [[1e-4]])
 print("K =", np.round(K, 1))
 
 # %%
 # The gain and the equivalent StateSpace give the same run.
 states = ("x1", "x2", "x3", "x4")
-gain = ppfctl.simulate("bump", (K, states), duration=3.0)
+gain = ppfctl.simulate("random", (K, states), duration=10.0)
 ss = control.ss([], [], [], -K, inputs=list(states), outputs=["u"])
-same = ppfctl.simulate("bump", ss, duration=3.0)
+same = ppfctl.simulate("random", ss, duration=10.0)
 print("max |u_gain - u_ss| =", float(np.max(np.abs(gain.outputs["u"] - same.outputs["u"]))))
-passive = ppfctl.simulate("bump", "passive", duration=3.0)
+passive = ppfctl.simulate("random", "passive", duration=10.0)
 for name, r in (("passive", passive), ("LQR", gain)):
     print(f"{name:>8}: RMS acc {r.metrics['rms_acc']:.4f} m/s^2, max |z1| "
           f"{r.metrics['max_deflection'] * 1e3:.1f} mm")

@@ -24,7 +24,7 @@ def skyhook_groundhook(t, x, u, p):
 
 register_controller(ControllerSpec(
     "skyhook", outputs=("u",), measurements=("x2", "x4"), output=skyhook_groundhook,
-    parameters={"c_sky": 2000.0, "c_ground": 300.0}), replace=True)
+    parameters={"c_sky": 3000.0, "c_ground": 200.0}), replace=True)
 
 # %%
 # The controller's parameters are keys like any block's (``--set
@@ -32,8 +32,9 @@ register_controller(ControllerSpec(
 grid = ppfctl.SweepGrid(controllers=("passive", "skyhook"), speeds_kmh=(20, 60, 100),
                         seeds=(0,), duration=10.0)
 rows = ppfctl.run_batch(grid.runs(), workers=1)
-for r in rows:
-    print(f"{r['controller']:>8} {r['speed_kmh']:5.0f} km/h  RMS acc {r['rms_acc']:.4f} m/s^2")
+for r in rows:   # the groundhook term trades comfort for tyre load
+    print(f"{r['controller']:>8} {r['speed_kmh']:5.0f} km/h  RMS acc {r['rms_acc']:.4f} "
+          f"m/s^2, max tyre load ratio {r['max_tyre_load_ratio']:.3f}")
 
 # %%
 fig, ax = plt.subplots()
