@@ -109,7 +109,7 @@ class LQRDesign:
     Attributes
     ----------
     K : ndarray, shape (n,)
-        Gain over :attr:`states` [N/m, N s/m, N/m, N s/m (, N/m)].
+        Gain over ``states`` [N/m, N s/m, N/m, N s/m (, N/m)].
     states : tuple of str
         ``("x1", "x2", "x3", "x4")``, and ``"zr"`` for ``measured="full"``.
     weights : dict

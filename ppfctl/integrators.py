@@ -25,7 +25,7 @@ built-ins keep their inlined path because it is their measured speed (the
 passive and proposed loops' per-step code keeps no reference counts, see
 ``ppfctl._jit``); routing them through callbacks would only add a call per
 evaluation. Every user's controller shares one compiled entry point
-(:func:`_integrate_user`, cached on disk), so a new controller costs the
+(``_integrate_user``, cached on disk), so a new controller costs the
 compilation of its own small kernels only. The loop's offsets (the
 reference's and the controller's states, the controller's outputs) are
 taken from the blocks' labels, the order of :func:`ppfctl.closed_loop`.

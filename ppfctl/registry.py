@@ -258,7 +258,7 @@ class ControllerSpec:
                           params=self.loop_params(scenario))
 
     def with_parameters(self, values: Mapping[str, Any]) -> "ControllerSpec":
-        """A copy with some :attr:`parameters` replaced (keys with or without
+        """A copy with some ``parameters`` replaced (keys with or without
         the ``controller.`` prefix)."""
         new = dict(self.parameters)
         for key, v in values.items():

@@ -6,7 +6,7 @@ outputs, ``u`` first), where ``x`` are its states, ``u`` its measurements and
 ``p`` its parameters, each a float64 vector; they may return a tuple (fastest:
 nothing is allocated) or an array. :func:`compile_kernels` compiles each with
 numba and wraps it in a C callback of the fixed signature
-:data:`SIGNATURE`, so that one compiled integrator serves every user's
+``SIGNATURE``, so that one compiled integrator serves every user's
 controller (a numba first-class function type: the integrator is compiled
 once for the type and cached on disk, and a call costs a few nanoseconds).
 
