@@ -16,8 +16,8 @@ import tempfile
 import time
 
 import ppfctl
-from ppfctl.params import preset
-from ppfctl.sweep import SweepGrid, run_batch
+from ppfctl.params.model import preset
+from ppfctl.studies.sweep import SweepGrid, run_batch
 
 
 def peak_mb():

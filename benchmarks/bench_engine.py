@@ -12,7 +12,7 @@ import platform
 import time
 
 import ppfctl
-from ppfctl.params import preset
+from ppfctl.params.model import preset
 
 
 def timed(*args, repeat=3, **kw):
@@ -78,9 +78,10 @@ def controller_cost(n_eval=1_000_000):
     import numba
     import numpy as np
 
-    from ppfctl.closedloop import loop_params
-    from ppfctl.controllers import fac_law, pack_fac, pack_proposed, proposed_law
-    from ppfctl.params import paper_scenario
+    from ppfctl.loop.closedloop import loop_params
+    from ppfctl.blocks.controllers.proposed import (fac_law, pack_fac, pack_proposed,
+                                                    proposed_law)
+    from ppfctl.params.model import paper_scenario
 
     scn = paper_scenario("random")
     pcp = pack_proposed(loop_params("proposed", scn))

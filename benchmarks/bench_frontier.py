@@ -6,9 +6,9 @@
 
 For a fixed LQR weighting (``--design``: a point of the frontier near an RMS
 tyre-load ratio of 0.2 at 100 km/h, or its knee) it simulates the cancelling law on the nonlinear
-car with python-control (``ppfctl.frontier.lqr_response``, slow: minutes per
+car with python-control (``ppfctl.analysis.frontier.lqr_response``, slow: minutes per
 50 s run) and prints, per speed, the mean over seeds of each RMS value beside
-:func:`ppfctl.frontier.covariance_metrics`, and the same for the passive car
+:func:`ppfctl.analysis.frontier.covariance_metrics`, and the same for the passive car
 (the default engine; the passive car is nonlinear, the analysis linear).
 Also prints the frontier's reductions at RMS tyre-load ratios 0.15 and 0.20
 and at its knee. Accuracy, not timing: the numbers go to the report.
@@ -18,9 +18,9 @@ import argparse
 import numpy as np
 
 import ppfctl
-from ppfctl import frontier as fr
-from ppfctl.metrics import rms
-from ppfctl.params import paper_scenario
+from ppfctl.analysis import frontier as fr
+from ppfctl.analysis.metrics import rms
+from ppfctl.params.model import paper_scenario
 
 #: frontier points at 100 km/h: near an RMS tyre-load ratio of 0.20, and the knee (0.113)
 DESIGNS = {"tyre020": {"q_acc": 1.0, "q_tyre": 0.0316, "q_defl": 0.1, "r_force": 1e-3},

@@ -12,7 +12,7 @@ for benchmarks/README.md. Timing lives here only, never in the tests.
 import control
 
 import ppfctl
-from ppfctl.registry import ControllerSpec
+from ppfctl.loop.registry import ControllerSpec
 
 
 def zero(t, x, u, p):

@@ -16,17 +16,17 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import ppfctl
-from ppfctl.controllers import CONTROLLER_INPUTS, proposed_block
-from ppfctl.params import BumpRoad, ControllerParams, SuspensionParams
-from ppfctl.plant import plant_block
-from ppfctl.reference import reference_block
-from ppfctl.roads import road_blocks
+from ppfctl.blocks.controllers.proposed import CONTROLLER_INPUTS, proposed_block
+from ppfctl.params.model import BumpRoad, ControllerParams, SuspensionParams
+from ppfctl.blocks.plant import plant_block
+from ppfctl.blocks.reference import reference_block
+from ppfctl.blocks.roads import road_blocks
 
 # %%
 # The blocks
 # ----------
 # Every block is a :class:`control.NonlinearIOSystem` with named signals.
-# Your car: any field of :class:`~ppfctl.params.SuspensionParams` (the others
+# Your car: any field of :class:`~ppfctl.params.model.SuspensionParams` (the others
 # keep Table 1's values).
 car = SuspensionParams(m_s=320.0, m_u=35.0, k_s1=22000.0, c_s1=1500.0)
 road = BumpRoad(speed_kmh=40.0, height=0.1, length=5.0)   # eq. (58)
@@ -44,7 +44,7 @@ print(plant)
 # The controller measures the plant states and the reference states; the
 # reference is driven by the unsprung-mass acceleration (eq. 6). The plant's
 # disturbance input ``w`` is left unconnected, i.e. zero (add
-# :func:`ppfctl.roads.disturbance_block` and connect ``plant.w`` for Table 5's).
+# :func:`ppfctl.blocks.roads.disturbance_block` and connect ``plant.w`` for Table 5's).
 connections = [["plant.u", "controller.u"], ["reference.a_base", "plant.zu_ddot"],
                ["plant.zr", "road.zr"], ["plant.zr_dot", "road.zr_dot"]]
 connections += [[f"controller.{s}", f"{'reference' if s.startswith('y') else 'plant'}.{s}"]
@@ -72,7 +72,7 @@ print("python-control:", resp.success)
 # %%
 # The same loop in the compiled engine
 # ------------------------------------
-# A :class:`~ppfctl.params.Scenario` with the same car, road and controller.
+# A :class:`~ppfctl.params.model.Scenario` with the same car, road and controller.
 scn = dataclasses.replace(ppfctl.paper_scenario("random"), name="my car", plant=car,
                           road=road, duration=T)
 fast = ppfctl.simulate(scn, "proposed")

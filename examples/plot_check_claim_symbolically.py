@@ -2,7 +2,7 @@
 Check a claim of the paper symbolically
 =======================================
 
-:mod:`ppfctl.symbolic` checks the paper's claims with SymPy; ``ppfctl prove``
+:mod:`ppfctl.analysis.symbolic` checks the paper's claims with SymPy; ``ppfctl prove``
 prints them and the errata page is generated from them. Here one claim is
 taken apart by hand: is eq. (12),
 :math:`\\varepsilon = \\ln\\frac{\\delta_L + \\xi}{\\delta_U - \\xi}`, the
@@ -12,8 +12,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 import sympy as sp
 
-from ppfctl.ppf import S, transform
-from ppfctl.symbolic import check_claims
+from ppfctl.blocks.ppf import S, transform
+from ppfctl.analysis.symbolic import check_claims
 
 # %%
 # By hand, with SymPy

@@ -22,8 +22,9 @@ VDV, which accumulates with time.
 import matplotlib.pyplot as plt
 
 import ppfctl
-from ppfctl import comfort, plotting
-from ppfctl.params import preset
+from ppfctl.analysis import comfort
+from ppfctl.plotting import runs as plotting
+from ppfctl.params.model import preset
 
 runs = {c: ppfctl.simulate("random", c, speed_kmh=100, seed=0, duration=30.0)
         for c in ("passive", "fac", "proposed")}

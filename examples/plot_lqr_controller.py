@@ -15,7 +15,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import ppfctl
-from ppfctl.plant import plant_block
+from ppfctl.blocks.plant import plant_block
 
 plant = plant_block()
 lin = control.linearize(plant, np.zeros(plant.nstates), np.zeros(plant.ninputs))

@@ -4,7 +4,7 @@ Sweep the sprung mass (uncertainty)
 
 Fig. 6 of the paper: the sprung mass varies from 210 kg to 270 kg in steps of
 10 kg while the controllers keep the nominal 240 kg
-(``controller.m_s_nominal``). A :class:`~ppfctl.sweep.SweepGrid` is the
+(``controller.m_s_nominal``). A :class:`~ppfctl.studies.sweep.SweepGrid` is the
 Cartesian product of controllers, speeds, seeds and swept parameters; the
 ranges are inclusive, as on the command line::
 
@@ -22,7 +22,7 @@ import tempfile
 import matplotlib.pyplot as plt
 
 import ppfctl
-from ppfctl.sweep import parse_range
+from ppfctl.studies.sweep import parse_range
 
 masses = parse_range("210:270:10", "plant.m_s")
 print(masses)

@@ -4,9 +4,9 @@ Drive over a measured road file
 
 A measured road profile is a CSV file with a header row: ``t,zr`` (time [s],
 height [m]), ``t,zr,zr_dot`` or, as here, ``x,zr`` (distance [m]) together
-with the speed. :func:`ppfctl.roads.read_road_csv` reads and checks it (a bad
+with the speed. :func:`ppfctl.blocks.roads.read_road_csv` reads and checks it (a bad
 cell is reported with its line and column) and returns a
-:class:`~ppfctl.params.FileRoad`, which any scenario can use. From the shell
+:class:`~ppfctl.params.model.FileRoad`, which any scenario can use. From the shell
 the same run is::
 
     ppfctl simulate --road file --road-file road.csv --speed 36 --controller passive
@@ -20,7 +20,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import ppfctl
-from ppfctl.roads import read_road_csv
+from ppfctl.blocks.roads import read_road_csv
 
 # %%
 # Write a small road file

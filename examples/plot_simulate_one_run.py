@@ -15,8 +15,8 @@ import ppfctl
 # Two runs
 # --------
 # :func:`ppfctl.simulate` takes a scenario name (or a
-# :class:`~ppfctl.params.Scenario`), a controller and any overrides, and
-# returns a :class:`~ppfctl.simulate.SimulationResult`: a
+# :class:`~ppfctl.params.model.Scenario`), a controller and any overrides, and
+# returns a :class:`~ppfctl.simulation.simulate.SimulationResult`: a
 # :class:`control.TimeResponseData` with the run's metrics and status.
 passive = ppfctl.simulate("random", "passive", speed_kmh=100, duration=10.0)
 proposed = ppfctl.simulate("random", "proposed", speed_kmh=100, duration=10.0)

@@ -4,7 +4,7 @@ Your own controller: skyhook + groundhook, swept over speeds
 
 A controller is two plain functions of ``(t, x, u, params)`` -- here only the
 output, the law has no states -- with named measurements taken from the
-loop's signals and named parameters. A :class:`~ppfctl.registry.ControllerSpec`
+loop's signals and named parameters. A :class:`~ppfctl.loop.registry.ControllerSpec`
 says so; registered, it runs wherever a built-in controller runs
 (:func:`ppfctl.simulate` on both engines, :func:`ppfctl.closed_loop`,
 sweeps, ``ppfctl simulate --controller module:attr``), at the compiled
@@ -13,7 +13,7 @@ engine's speed. The whole controller is the dozen lines below.
 import matplotlib.pyplot as plt
 
 import ppfctl
-from ppfctl.registry import ControllerSpec, register_controller
+from ppfctl.loop.registry import ControllerSpec, register_controller
 
 
 def skyhook_groundhook(t, x, u, p):

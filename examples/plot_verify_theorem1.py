@@ -5,15 +5,15 @@ Check Theorem 1 on a run
 Theorem 1 promises that every normalised error stays in its funnel,
 :math:`-\\delta_{Li} < \\xi_i(t) < \\delta_{Ui}`, provided the initial
 condition :math:`\\min\\{\\delta_{Li},\\delta_{Ui}\\}\\rho_{i0} > |e_i(0)|` holds.
-:mod:`ppfctl.verify` checks both, and ride safety (eq. 4-5) and Lemma 1, on
+:mod:`ppfctl.analysis.verify` checks both, and ride safety (eq. 4-5) and Lemma 1, on
 any run; ``ppfctl verify`` does the same from the shell.
 """
 import matplotlib.pyplot as plt
 import numpy as np
 
 import ppfctl
-from ppfctl.ppf import PrescribedPerformance
-from ppfctl.verify import initial_conditions, verify
+from ppfctl.blocks.ppf import PrescribedPerformance
+from ppfctl.analysis.verify import initial_conditions, verify
 
 # %%
 # The initial condition, before simulating

@@ -2,11 +2,11 @@
 active suspensions tracking a bioinspired reference model (Hu et al.), on
 python-control.
 """
-from .params import paper_scenario
-from .closedloop import closed_loop
-from .registry import ControllerSpec, register_controller
-from .simulate import SimulationResult, simulate
-from .sweep import SweepGrid, run_batch, sweep
+from .params.model import paper_scenario
+from .loop.closedloop import closed_loop
+from .loop.registry import ControllerSpec, register_controller
+from .simulation.simulate import SimulationResult, simulate
+from .studies.sweep import SweepGrid, run_batch, sweep
 
 __version__ = "0.1.0"
 

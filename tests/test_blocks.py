@@ -12,16 +12,17 @@ import numpy as np
 import pytest
 
 import ppfctl
-from ppfctl.closedloop import loop_params
-from ppfctl.controllers import (PROPOSED_OUTPUTS, pack_proposed, proposed_block,
-                                proposed_output, proposed_params)
-from ppfctl.params import (BioinspiredParams, ControllerParams, Disturbance,
-                           SuspensionParams, paper_scenario)
-from ppfctl.plant import (PLANT_OUTPUTS, pack_plant, plant_block, plant_output,
-                          plant_params, plant_update)
-from ppfctl.reference import (pack_reference, reference_block, reference_forces,
-                              reference_params, reference_update)
-from ppfctl.roads import disturbance_output, random_road_update
+from ppfctl.loop.closedloop import loop_params
+from ppfctl.blocks.controllers.proposed import (PROPOSED_OUTPUTS, pack_proposed,
+                                                proposed_block, proposed_output,
+                                                proposed_params)
+from ppfctl.params.model import (BioinspiredParams, ControllerParams, Disturbance,
+                                 SuspensionParams, paper_scenario)
+from ppfctl.blocks.plant import (PLANT_OUTPUTS, pack_plant, plant_block, plant_output,
+                                 plant_params, plant_update)
+from ppfctl.blocks.reference import (pack_reference, reference_block, reference_forces,
+                                     reference_params, reference_update)
+from ppfctl.blocks.roads import disturbance_output, random_road_update
 
 OUT = {name: i for i, name in enumerate(PROPOSED_OUTPUTS)}
 
@@ -403,7 +404,7 @@ def test_closed_loop_signature(proposed_random):
     sys = proposed_random
     assert sys.state_labels == ["x1", "x2", "x3", "x4", "y1", "y2", "zr"]
     assert sys.ninputs == 0
-    assert sys.noutputs == len(ppfctl.closedloop.output_labels(
+    assert sys.noutputs == len(ppfctl.loop.closedloop.output_labels(
         "proposed", paper_scenario("random")))
 
 

@@ -1,6 +1,6 @@
 """Tests of the command-line interface, ``ppfctl simulate`` and ``ppfctl reproduce``.
 
-Most tests call :func:`ppfctl.cli.main` in-process and read its output with
+Most tests call :func:`ppfctl.cli.app.main` in-process and read its output with
 ``capsys``; one test runs the installed ``ppfctl`` console script.
 """
 import json
@@ -11,7 +11,7 @@ import subprocess
 
 import pytest
 
-from ppfctl.cli import main
+from ppfctl.cli.app import main
 
 SUMMARY_KEYS = ("rms_acc", "max_deflection", "max_tyre_load_ratio", "rms_force",
                 "max_force", "rms_acc_wk", "vdv", "completed", "t_end", "funnel_breach",

@@ -1,4 +1,4 @@
-"""ISO 2631-1 comfort metrics, spectra and linearised models (:mod:`ppfctl.comfort`)."""
+"""ISO 2631-1 comfort metrics, spectra and linearised models (:mod:`ppfctl.analysis.comfort`)."""
 import csv
 import doctest
 import math
@@ -10,11 +10,13 @@ from matplotlib.figure import Figure
 from scipy import signal
 
 import ppfctl
-from ppfctl import comfort, plotting
-from ppfctl.comfort import (WK_TABLE3, acceleration_psd, comfort_class, crest_factor,
-                            linear_quarter_car, linear_reference, transmissibility, vdv,
-                            weighted_acceleration, weighted_rms, wk_filter, wk_sos)
-from ppfctl.metrics import METRIC_NAMES, run_metrics
+from ppfctl.analysis import comfort
+from ppfctl.plotting import runs as plotting
+from ppfctl.analysis.comfort import (WK_TABLE3, acceleration_psd, comfort_class, crest_factor,
+                                     linear_quarter_car, linear_reference, transmissibility,
+                                     vdv, weighted_acceleration, weighted_rms, wk_filter,
+                                     wk_sos)
+from ppfctl.analysis.metrics import METRIC_NAMES, run_metrics
 
 WK = wk_filter()
 FS = 1000.0  # the default output_dt of simulate
@@ -377,6 +379,6 @@ def test_figures_reject_mismatched_labels(passive30):
 
 
 def test_docstring_examples():
-    """The numpydoc examples of ppfctl.comfort run as written."""
+    """The numpydoc examples of ppfctl.analysis.comfort run as written."""
     result = doctest.testmod(comfort, optionflags=doctest.ELLIPSIS)
     assert result.attempted > 10 and result.failed == 0

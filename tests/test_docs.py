@@ -154,7 +154,7 @@ def test_gallery_examples_have_their_images():
 
 
 def test_formulas_are_rendered_with_mathjax():
-    for doc in ("theory", "user_guide/roads", "api/ppfctl.ppf"):
+    for doc in ("theory", "user_guide/roads", "api/ppfctl.blocks.ppf"):
         p = parse(HTML / f"{doc}.html")
         assert p.math >= 3, f"{doc}: no formulas"
         assert any("mathjax" in s.lower() for s in p.scripts), f"{doc}: MathJax not loaded"
@@ -165,12 +165,12 @@ def test_formulas_are_rendered_with_mathjax():
 
 def test_theory_links_each_equation_to_its_function():
     hrefs = " ".join(parse(HTML / "theory.html").hrefs)
-    for name in ("ppfctl.plant.plant_forces", "ppfctl.plant.plant_update",
-                 "ppfctl.reference.reference_forces", "ppfctl.reference.reference_update",
-                 "ppfctl.ppf.S", "ppfctl.ppf.transform", "ppfctl.ppf.normalized_error",
-                 "ppfctl.controllers.proposed_law", "ppfctl.controllers.fac_law",
-                 "ppfctl.controllers.fac_update", "ppfctl.roads.random_road_rate",
-                 "ppfctl.roads.bump_road", "ppfctl.metrics.rms"):
+    for name in ("ppfctl.blocks.plant.plant_forces", "ppfctl.blocks.plant.plant_update",
+                 "ppfctl.blocks.reference.reference_forces", "ppfctl.blocks.reference.reference_update",
+                 "ppfctl.blocks.ppf.S", "ppfctl.blocks.ppf.transform", "ppfctl.blocks.ppf.normalized_error",
+                 "ppfctl.blocks.controllers.proposed.proposed_law", "ppfctl.blocks.controllers.proposed.fac_law",
+                 "ppfctl.blocks.controllers.proposed.fac_update", "ppfctl.blocks.roads.random_road_rate",
+                 "ppfctl.blocks.roads.bump_road", "ppfctl.analysis.metrics.rms"):
         assert f"#{name}" in hrefs, name
 
 
@@ -183,10 +183,10 @@ def test_api_documents_every_public_name():
         obj = getattr(ppfctl, n)
         assert f"#{obj.__module__}.{n}" in top_links, n
     missing = []
-    for m in pkgutil.iter_modules(ppfctl.__path__):
-        if m.name.startswith("_"):
+    for m in pkgutil.walk_packages(ppfctl.__path__, "ppfctl."):
+        if any(part.startswith("_") for part in m.name.split(".")):
             continue
-        full = f"ppfctl.{m.name}"
+        full = m.name
         page = HTML / "api" / f"{full}.html"
         if not page.is_file():
             missing.append(full)
@@ -199,7 +199,7 @@ def test_api_documents_every_public_name():
 
 
 def test_cli_reference_covers_the_parser():
-    from ppfctl.cli import build_parser
+    from ppfctl.cli.app import build_parser
     import argparse
 
     text = (HTML / "user_guide" / "cli.html").read_text(encoding="utf-8")

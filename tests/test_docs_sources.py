@@ -35,7 +35,7 @@ def product_files() -> list[Path]:
 
 def test_product_files_are_found():
     names = {p.relative_to(ROOT).as_posix() for p in product_files()}
-    assert {"ppfctl/params.py", "docs/readings.md", "ppfctl/data/tuned_random.json",
+    assert {"ppfctl/params/model.py", "docs/readings.md", "ppfctl/data/tuned_random.json",
             "README.md"} <= names
 
 

@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 import ppfctl
-from ppfctl.metrics import METRIC_NAMES
-from ppfctl.roads import road_profile
+from ppfctl.analysis.metrics import METRIC_NAMES
+from ppfctl.blocks.roads import road_profile
 
 # k3 = 0.1 makes the random-road loop breach xi3 after about 0.6 s: a fast,
 # real breach (not a synthetic one) for the detection tests
@@ -163,7 +163,7 @@ def test_seed_on_deterministic_road_rejected():
 
 
 def _file_scenario():
-    from ppfctl.params import FileRoad, paper_scenario
+    from ppfctl.params.model import FileRoad, paper_scenario
     import dataclasses
     t = np.linspace(0.0, 0.5, 501)
     road = FileRoad(t=t, zr=0.01 * np.sin(2 * np.pi * 3 * t))
@@ -242,7 +242,7 @@ def test_road_driven_reference_rejects_a_file_road():
 def test_timing_fields_split_compile_from_engine(controller, overrides):
     """Each run reports its engine time and its compile/load apart; a second run of the
     same path in the process loads nothing (numba's code is already in memory)."""
-    from ppfctl.simulate import TIMING_FIELDS
+    from ppfctl.simulation.simulate import TIMING_FIELDS
 
     kw = dict(duration=0.05, overrides=overrides)
     first = ppfctl.simulate("random", controller, **kw)
@@ -257,8 +257,8 @@ def test_timing_fields_split_compile_from_engine(controller, overrides):
 
 def test_timing_fields_documented():
     """Every timing field is explained where the metrics are documented."""
-    from ppfctl.cli import _cmd_simulate
-    from ppfctl.simulate import TIMING_FIELDS, SimulationResult
+    from ppfctl.cli.app import _cmd_simulate
+    from ppfctl.simulation.simulate import TIMING_FIELDS, SimulationResult
 
     for k in TIMING_FIELDS:
         assert f"``{k}``" in SimulationResult.__doc__, k
@@ -266,9 +266,9 @@ def test_timing_fields_documented():
 
 
 def test_jit_load_is_free_when_loaded():
-    """ppfctl._jit.load compiles a signature once; the same types again cost nothing."""
-    from ppfctl._jit import load
-    from ppfctl.integrators import funnel_ratio
+    """ppfctl.jit.load compiles a signature once; the same types again cost nothing."""
+    from ppfctl.jit import load
+    from ppfctl.engine.driver import funnel_ratio
 
     args = (0.0, np.zeros(12), np.array([0, 1], dtype=np.int64), np.zeros(40))
     load(funnel_ratio, *args)

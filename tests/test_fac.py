@@ -4,9 +4,10 @@ import pytest
 from hypothesis import given, settings, strategies as st
 from scipy.integrate import solve_ivp
 
-from ppfctl.closedloop import closed_loop
-from ppfctl.controllers import fac_basis, fac_law, fac_params, fac_update_into, pack_fac
-from ppfctl.params import FACParams
+from ppfctl.loop.closedloop import closed_loop
+from ppfctl.blocks.controllers.proposed import (fac_basis, fac_law, fac_params,
+                                                fac_update_into, pack_fac)
+from ppfctl.params.model import FACParams
 
 
 def _p(**kw):
@@ -79,8 +80,8 @@ def _ppf_pack(ppf, gains=(10.0, 10.0)):
 def test_fac_ppf_coordinates_follow_eq_42_43(lower):
     """s1 = ln((a+xi)/(b-xi)) (eq. 42); eps_s2 is the time derivative of s1
     along a trajectory (eq. 43); r is the factor of x_s2' in eps_s2' (eq. 44)."""
-    from ppfctl.controllers import fac_funnel
-    from ppfctl.params import PPF
+    from ppfctl.blocks.controllers.proposed import fac_funnel
+    from ppfctl.params.model import PPF
 
     ppf = PPF(0.05, 0.005, 3.0, delta_L=0.8, delta_U=1.2,
               **({} if lower is None else dict(lower_rho0=lower, lower_rho_inf=lower,
@@ -103,8 +104,8 @@ def test_fac_ppf_coordinates_follow_eq_42_43(lower):
 
 def test_fac_ppf_law_is_eq_45():
     """u r theta = -gamma2 s2 - s1 - w.phi + alpha2' with alpha2' = -gamma1 eps_s2."""
-    from ppfctl.controllers import fac_funnel
-    from ppfctl.params import PPF
+    from ppfctl.blocks.controllers.proposed import fac_funnel
+    from ppfctl.params.model import PPF
 
     p, fp = _ppf_pack(PPF(0.05, 0.005, 3.0), gains=(4.0, 7.0))
     meas = np.array([0.012, 0.1, 0.004, 0.05, 0.001, 0.02])

@@ -1,4 +1,4 @@
-"""The LQR baselines and the analytic frontier (ppfctl.frontier)."""
+"""The LQR baselines and the analytic frontier (ppfctl.analysis.frontier)."""
 import math
 
 import control
@@ -8,9 +8,9 @@ import scipy.signal
 from numpy.testing import assert_allclose
 
 import ppfctl
-from ppfctl import frontier as fr
-from ppfctl.params import BumpRoad, paper_scenario
-from ppfctl.roads import road_noise
+from ppfctl.analysis import frontier as fr
+from ppfctl.params.model import BumpRoad, paper_scenario
+from ppfctl.blocks.roads import road_noise
 
 SCN = paper_scenario("random")
 WEIGHTS = {"q_acc": 1.0, "q_tyre": 0.0316, "q_defl": 0.1, "r_force": 1e-3}

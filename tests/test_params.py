@@ -1,6 +1,6 @@
 """Parameter sets: bad-input catalogue, dotted overrides, the paper's presets.
 
-Every dataclass of :mod:`ppfctl.params` validates itself at construction; a
+Every dataclass of :mod:`ppfctl.params.model` validates itself at construction; a
 bad value must raise :class:`ValueError` whose message names the offending
 field (``"<owner>.<field> = <value> is invalid: ..."``), so that a user who
 mistypes one number on the command line is told which one.
@@ -12,9 +12,9 @@ import re
 import numpy as np
 import pytest
 
-from ppfctl.params import (KMH, PPF, BioinspiredParams, BumpRoad,
-                           ControllerParams, Disturbance, FileRoad, RandomRoad,
-                           Scenario, SineRoad, SuspensionParams, paper_scenario)
+from ppfctl.params.model import (KMH, PPF, BioinspiredParams, BumpRoad, ControllerParams,
+                                 Disturbance, FileRoad, RandomRoad, Scenario, SineRoad,
+                                 SuspensionParams, paper_scenario)
 
 NAN, INF = float("nan"), float("inf")
 
@@ -282,7 +282,7 @@ def test_scenario_y0_domain_follows_reference():
 def test_scenario_y0_on_domain_boundary_rejected():
     """y1 = 0.1 is the end of the open domain of eq. (7) for Table 2: the
     reference is NaN there, so the scenario must refuse it at construction."""
-    from ppfctl.reference import pack_reference, reference_forces, reference_params
+    from ppfctl.blocks.reference import pack_reference, reference_forces, reference_params
     p = pack_reference(reference_params(BioinspiredParams()))
     assert math.isnan(reference_forces(0.1, 0.0, p)[0])
     with pytest.raises(ValueError, match=_names("scenario", "y0")):

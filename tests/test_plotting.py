@@ -1,4 +1,4 @@
-"""ppfctl.plotting follows python-control's plot idioms: ``ax=``, no global state."""
+"""ppfctl.plotting.runs follows python-control's plot idioms: ``ax=``, no global state."""
 import subprocess
 import sys
 
@@ -9,7 +9,7 @@ import pytest
 from matplotlib.figure import Figure
 
 import ppfctl
-from ppfctl import plotting
+from ppfctl.plotting import runs as plotting
 
 
 @pytest.fixture(scope="module")
@@ -18,8 +18,8 @@ def short_run():
 
 
 def test_import_leaves_the_backend_alone():
-    """Importing ppfctl.plotting must not switch a user's matplotlib backend."""
-    code = ("import matplotlib; matplotlib.use('svg'); import ppfctl.plotting, ppfctl.degrade; "
+    """Importing ppfctl.plotting.runs must not switch a user's matplotlib backend."""
+    code = ("import matplotlib; matplotlib.use('svg'); import ppfctl.plotting.runs, ppfctl.studies.degrade; "
             "print(matplotlib.get_backend())")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True).stdout.strip()

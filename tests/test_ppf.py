@@ -1,8 +1,8 @@
 """Prescribed performance functions and error transformations (Sec. 3.1).
 
 Property-based checks (hypothesis) of the scalar, compiled functions of
-:mod:`ppfctl.ppf`, and consistency of the vectorised
-:class:`~ppfctl.ppf.PrescribedPerformance` view with them.
+:mod:`ppfctl.blocks.ppf`, and consistency of the vectorised
+:class:`~ppfctl.blocks.ppf.PrescribedPerformance` view with them.
 """
 import math
 
@@ -11,10 +11,10 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from ppfctl.params import PPF
-from ppfctl.ppf import (S, PrescribedPerformance, normalized_error,
-                        normalized_error_dot, performance, performance_dot,
-                        transform, transform_derivative)
+from ppfctl.params.model import PPF
+from ppfctl.blocks.ppf import (S, PrescribedPerformance, normalized_error,
+                               normalized_error_dot, performance, performance_dot, transform,
+                               transform_derivative)
 
 # numba compiles on the first call; no per-example deadline
 SETTINGS = settings(deadline=None, max_examples=60)

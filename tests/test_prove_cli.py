@@ -1,14 +1,14 @@
 """``ppfctl prove`` end to end: --json structure, --errata FILE and the exit status.
 
 Exit status contract: 0 when every claim is decided (proved, refuted or
-numeric), 4 (``ppfctl.cli.PROVE_UNDECIDED``) when any claim is undecided,
+numeric), 4 (``ppfctl.cli.app.PROVE_UNDECIDED``) when any claim is undecided,
 2 for invalid arguments.
 """
 import json
 
-from ppfctl import cli
-from ppfctl.symbolic import CLAIMS, STATUSES
-from ppfctl.symbolic.core import Spec, Verdict
+from ppfctl.cli import app as cli
+from ppfctl.analysis.symbolic import CLAIMS, STATUSES
+from ppfctl.analysis.symbolic.core import Spec, Verdict
 
 
 def _run(capsys, argv):
@@ -37,7 +37,7 @@ def test_json_structure_and_errata_file(tmp_path, capsys):
 
 def test_undecided_claim_gives_exit_4(monkeypatch, capsys):
     """A claim whose check cannot decide makes prove exit with PROVE_UNDECIDED."""
-    from ppfctl import symbolic
+    from ppfctl.analysis import symbolic
 
     def undecided(_):
         return Verdict("undecided", "forced for the test")
@@ -56,7 +56,7 @@ def test_undecided_claim_gives_exit_4(monkeypatch, capsys):
 
 
 def test_all_decided_gives_exit_0_in_text_mode(monkeypatch, capsys):
-    from ppfctl import symbolic
+    from ppfctl.analysis import symbolic
 
     monkeypatch.setattr(symbolic, "CLAIMS", {"eq37": CLAIMS["eq37"]})
     rc, out, err = _run(capsys, ["prove"])

@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 import ppfctl
-from ppfctl.cli import main
-from ppfctl.registry import (ControllerSpec, controller_names, gain_controller,
-                             get_controller, register_controller, resolve_controller,
-                             statespace_controller)
+from ppfctl.cli.app import main
+from ppfctl.loop.registry import (ControllerSpec, controller_names, gain_controller,
+                                  get_controller, register_controller, resolve_controller,
+                                  statespace_controller)
 
 
 def _rates(t, x, u, p):
@@ -168,7 +168,7 @@ def test_unknown_controller_lists_the_registered():
 
 def test_cli_loads_a_users_spec(tmp_path, monkeypatch, capsys):
     (tmp_path / "my_ctrl.py").write_text(
-        "from ppfctl.registry import ControllerSpec\n"
+        "from ppfctl.loop.registry import ControllerSpec\n"
         "def out(t, x, u, p):\n"
         "    return (-p[0] * u[0],)\n"
         "SKY = ControllerSpec('cli-sky', ('u',), ('x2',), output=out,\n"
@@ -187,7 +187,7 @@ def test_cli_loads_a_users_spec(tmp_path, monkeypatch, capsys):
 def test_registry_examples_run():
     import doctest
 
-    import ppfctl.registry
+    import ppfctl.loop.registry
 
-    result = doctest.testmod(ppfctl.registry)
+    result = doctest.testmod(ppfctl.loop.registry)
     assert result.attempted >= 5 and result.failed == 0

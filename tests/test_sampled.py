@@ -6,12 +6,12 @@ import numpy as np
 import pytest
 
 import ppfctl
-import ppfctl.sampled
-from ppfctl.cli import main
-from ppfctl.closedloop import loop_params
-from ppfctl.controllers import held_block, held_force, held_params, pack_held
-from ppfctl.params import ActuatorParams, paper_scenario, plant_mismatch, preset
-from ppfctl.sampled import sample_instants
+import ppfctl.simulation.sampled
+from ppfctl.cli.app import main
+from ppfctl.loop.closedloop import loop_params
+from ppfctl.blocks.controllers.proposed import held_block, held_force, held_params, pack_held
+from ppfctl.params.model import ActuatorParams, paper_scenario, plant_mismatch, preset
+from ppfctl.simulation.sampled import sample_instants
 
 # a FAC slow enough to sample at 1 kHz (the default lambda2 = 1e4 puts the
 # sampled loop's pole at 1 - lambda2 T: unstable beyond T = 0.2 ms)
@@ -43,7 +43,7 @@ def test_defaults_leave_results_unchanged(scenario, controller, monkeypatch):
     engine gives the numbers it gave before the field existed."""
     def refuse(*args, **kw):
         raise AssertionError("the default actuator took the sampled path")
-    monkeypatch.setattr(ppfctl.sampled, "simulate_sampled", refuse)
+    monkeypatch.setattr(ppfctl.simulation.sampled, "simulate_sampled", refuse)
     duration, rms, acc_sum, u_sum = BEFORE_ACTUATOR[scenario, controller]
     # recorded when method="auto" still meant dopri5 for the FAC
     method = "dopri5" if controller == "fac" else "auto"
@@ -281,7 +281,8 @@ def test_cli_simulate_sampled(capsys):
 def test_degradation_rows_and_cli(tmp_path, capsys):
     """The experiment of docs/actuator.md on a short horizon: one row per
     design and condition, a table per design, the figure."""
-    from ppfctl.degrade import CONDITIONS, format_degradation, plot_degradation, systems
+    from ppfctl.studies.degrade import (CONDITIONS, format_degradation, plot_degradation,
+                                        systems)
 
     png = tmp_path / "degrade.png"
     assert main(["degrade", "--duration", "0.05", "--workers", "1", "--json",

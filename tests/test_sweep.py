@@ -10,9 +10,9 @@ import time
 import pytest
 
 import ppfctl
-from ppfctl.cli import main
-from ppfctl.sweep import (HOLD_AFTER_ENV, SweepGrid, parse_range, read_results,
-                          run_batch)
+from ppfctl.cli.app import main
+from ppfctl.studies.sweep import (HOLD_AFTER_ENV, SweepGrid, parse_range, read_results,
+                                  run_batch)
 
 SMALL = dict(controllers=("passive",), speeds_kmh=(20.0, 100.0), seeds=(0, 1),
              params=(("plant.m_s", (220.0, 260.0)),), duration=0.5)

@@ -8,9 +8,10 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from ppfctl.symbolic import (CLAIMS, STATUSES, check_claim, check_claims, errata_markdown,
-                             lemma1_bound, summary_counts, tyre_load_bound)
-from ppfctl.symbolic.units import DimensionMismatch, dimension, kg, m, s
+from ppfctl.analysis.symbolic import (CLAIMS, STATUSES, check_claim, check_claims,
+                                      errata_markdown, lemma1_bound, summary_counts,
+                                      tyre_load_bound)
+from ppfctl.analysis.symbolic.units import DimensionMismatch, dimension, kg, m, s
 
 EXPECTED = {
     "eq11": "proved", "eq12": "refuted", "eq12_barrier": "proved", "eq24": "proved",
@@ -74,7 +75,7 @@ def test_a_raising_check_is_undecided():
 
 def test_identity_undecided_is_possible(monkeypatch):
     """When simplify fails and every probe is 0, the status is 'undecided', not 'proved'."""
-    from ppfctl.symbolic import core
+    from ppfctl.analysis.symbolic import core
     monkeypatch.setattr(core.sp, "simplify", lambda e: sp.Symbol("opaque_zero"))
     monkeypatch.setattr(core, "probe", lambda e: [({}, 0.0)])
     assert core.identity(sp.Symbol("x"), sp.Symbol("x")).status == "undecided"

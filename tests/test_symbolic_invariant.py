@@ -6,10 +6,11 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from ppfctl import frontier as fr
-from ppfctl.params import paper_scenario
-from ppfctl.symbolic import CLAIMS, check_claim
-from ppfctl.symbolic.invariant import Ks, Ku, body_transfer, kt, ms, mu, s, wheel_hop_share
+from ppfctl.analysis import frontier as fr
+from ppfctl.params.model import paper_scenario
+from ppfctl.analysis.symbolic import CLAIMS, check_claim
+from ppfctl.analysis.symbolic.invariant import (Ks, Ku, body_transfer, kt, ms, mu, s,
+                                                wheel_hop_share)
 
 
 @pytest.fixture(scope="module")

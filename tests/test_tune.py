@@ -1,4 +1,4 @@
-"""Tests of :mod:`ppfctl.tune`, the ``--params`` presets and ``ppfctl tune``.
+"""Tests of :mod:`ppfctl.studies.tune.search`, the ``--params`` presets and ``ppfctl tune``.
 
 The searches here are tiny (one road, sub-second horizons, a handful of
 candidates); nothing asserts a timing.
@@ -12,12 +12,12 @@ import sys
 import numpy as np
 import pytest
 
-from ppfctl.cli import main
-from ppfctl.params import load_params, paper_scenario, preset
-from ppfctl.sweep import run_one
-from ppfctl.tune import (CONSTRAINTS, SPACE, XI0, Limits, RunLog, SearchSpace, TuneProblem,
-                         assess, decode, encode, prescreen, tune)
-from ppfctl.verify import initial_conditions
+from ppfctl.cli.app import main
+from ppfctl.params.model import load_params, paper_scenario, preset
+from ppfctl.studies.sweep import run_one
+from ppfctl.studies.tune.search import (CONSTRAINTS, SPACE, XI0, Limits, RunLog, SearchSpace,
+                                        TuneProblem, assess, decode, encode, prescreen, tune)
+from ppfctl.analysis.verify import initial_conditions
 
 VALUES = dict(K1=10.0, K2=1e3, K3=1e4, w1=0.05, w2=10.0, w3=100.0, r=2.0, l=1.5)
 
@@ -31,7 +31,7 @@ TINY_RUN = dict(budget=6, popsize=3, holdout=(7,), verify_duration=0.4, workers=
 
 
 def _row(**kw):
-    """A run row of ppfctl.sweep.run_one that keeps every default limit."""
+    """A run row of ppfctl.studies.sweep.run_one that keeps every default limit."""
     row = dict(scenario="random", speed_kmh=100.0, seed=0, completed=True, t_end=10.0,
                breach_signal="", breach_time="", max_tyre_load_ratio=0.5,
                max_deflection=0.04, worst_funnel_ratio=0.5, max_force=1000.0)
@@ -60,8 +60,8 @@ def test_decode_encode_round_trip(reading):
 
 def test_decoded_gains_are_the_linear_gains():
     """eps ~ 2 xi near zero, so u1 = -k1 eps1 ~ -K1 e1 for a small error."""
-    from ppfctl.closedloop import loop_params
-    from ppfctl.controllers import pack_proposed, proposed_law
+    from ppfctl.loop.closedloop import loop_params
+    from ppfctl.blocks.controllers.proposed import pack_proposed, proposed_law
 
     scn = paper_scenario("random")
     tuned = scn.with_overrides(decode(VALUES, [scn]))
@@ -319,7 +319,7 @@ def test_params_set_wins_over_params(capsys):
 
 
 def test_run_cache_applies_params_to_the_proposed_runs_only():
-    from ppfctl.experiments import RunCache
+    from ppfctl.studies.reproduce.tables import RunCache
 
     runs = RunCache(duration=0.1, params=preset("tuned"))
     assert runs.get("random", "proposed").scenario.controller.k3 == \
@@ -409,13 +409,13 @@ def test_tiny_tune_end_to_end(tmp_path, capsys):
 
 
 def test_docstring_examples():
-    """The numpydoc examples of ppfctl.tune run as written, and there are some."""
+    """The numpydoc examples of ppfctl.studies.tune.search run as written, and there are some."""
     import doctest
 
-    import ppfctl.tune
+    import ppfctl.studies.tune.search
 
     with_examples = {t.name.rsplit(".", 1)[-1]
-                     for t in doctest.DocTestFinder().find(ppfctl.tune) if t.examples}
+                     for t in doctest.DocTestFinder().find(ppfctl.studies.tune.search) if t.examples}
     assert {"SearchSpace", "assess", "decode", "encode", "prescreen", "tune"} <= with_examples
-    result = doctest.testmod(ppfctl.tune, optionflags=doctest.ELLIPSIS)
+    result = doctest.testmod(ppfctl.studies.tune.search, optionflags=doctest.ELLIPSIS)
     assert result.attempted > 0 and result.failed == 0

@@ -3,8 +3,8 @@ import numpy as np
 import pytest
 
 import ppfctl
-from ppfctl.params import paper_scenario
-from ppfctl.verify import initial_conditions, local_stability, verify
+from ppfctl.params.model import paper_scenario
+from ppfctl.analysis.verify import initial_conditions, local_stability, verify
 
 
 @pytest.fixture(scope="module")
@@ -75,7 +75,7 @@ def test_local_stability_finds_unstable_wheel_hop():
 
 
 def test_cli_verify_refuses_failing_initial_condition(capsys):
-    from ppfctl.cli import main
+    from ppfctl.cli.app import main
     assert main(["verify", "--scenario", "bump"]) == 3
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "step 2" in err[0] and "--force" in err[0]

@@ -2,13 +2,14 @@
 
 At ``builder-inited`` (before Sphinx looks for source files) this writes
 ``docs/api/ppfctl.rst`` (the package: the names of ``import ppfctl`` and the
-modules) and one ``docs/api/ppfctl.<module>.rst`` per public module: an
+modules) and one ``docs/api/ppfctl.<subpackage>.<module>.rst`` per public
+module or subpackage, at any depth: an
 autosummary table of the module's ``__all__`` and the autodoc entry of each
 name. ``docs/api/`` is generated and git-ignored; a new module (or a name added
 to an ``__all__``) appears without editing any page.
 
 Names are documented where they are defined: ``ppfctl.simulate`` (the
-function) is :func:`ppfctl.simulate.simulate`, and the package page links to
+function) is :func:`ppfctl.simulation.simulate.simulate`, and the package page links to
 it, so that nothing is described twice.
 """
 from __future__ import annotations
@@ -21,9 +22,10 @@ from pathlib import Path
 
 
 def public_modules(package) -> list[str]:
-    """Full names of the package's modules that do not start with ``_``."""
-    return sorted(f"{package.__name__}.{m.name}" for m in pkgutil.iter_modules(package.__path__)
-                  if not m.name.startswith("_"))
+    """Full names of the package's modules and subpackages, at any depth, none
+    of whose parts starts with ``_``."""
+    return sorted(m.name for m in pkgutil.walk_packages(package.__path__, f"{package.__name__}.")
+                  if not any(part.startswith("_") for part in m.name.split(".")))
 
 
 def _kind(obj) -> str:

@@ -1,6 +1,6 @@
 """``.. ppfctl-cli::`` -- the command-line reference, generated from the parser.
 
-The directive imports :func:`ppfctl.cli.build_parser` at build time and renders
+The directive imports :func:`ppfctl.cli.app.build_parser` at build time and renders
 the program and each subcommand: description, usage line and one entry per
 argument (flags, metavar, choices, default, help). Nothing is typed by hand, so
 the page cannot drift from ``ppfctl --help``.
@@ -78,13 +78,13 @@ def _parser_lines(parser: argparse.ArgumentParser, title: str, char: str,
 
 
 class PpfctlCli(SphinxDirective):
-    """Render ``ppfctl.cli.build_parser()``."""
+    """Render ``ppfctl.cli.app.build_parser()``."""
 
     has_content = False
     option_spec = {"command": directives.unchanged}
 
     def run(self):
-        from ppfctl.cli import build_parser
+        from ppfctl.cli.app import build_parser
 
         parser = build_parser()
         subs = _subparsers(parser)

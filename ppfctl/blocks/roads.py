@@ -1,0 +1,405 @@
+"""Road excitations (eq. 56, eq. 58, Sec. 4.3, measured files) and the Table 5 disturbance.
+
+Each road is a :class:`control.NonlinearIOSystem` with outputs ``zr`` and
+``zr_dot``:
+
+* the random road of eq. (56) is a first-order filter (state ``zr``) driven by
+  a held noise source (block ``noise``, output ``omega``): the samples are held
+  for ``hold_time`` exactly, not interpolated;
+* bump, sine and file roads are static functions of time.
+
+The disturbance block gives the sprung-mass acceleration ``w`` of Table 5.
+"""
+from __future__ import annotations
+
+import csv
+import math
+import os
+import control
+import numpy as np
+
+from ..jit import jit
+from .nlsys import make_block
+from ..params.model import KMH, BumpRoad, Disturbance, FileRoad, RandomRoad, SineRoad
+
+__all__ = [
+    "ROAD_OUTPUTS", "road_acceleration", "road_acceleration_output",
+    "road_acceleration_block", "ISO8608_CLASSES", "iso8608_roughness", "iso8608_road",
+    "road_noise", "read_road_csv", "road_blocks", "road_params", "disturbance_block",
+    "disturbance_params", "random_road_update", "random_road_output",
+    "held_noise_output", "bump_road_output", "sine_road_output",
+    "table_road_output", "disturbance_output", "road_profile",
+    "random_road_rate", "bump_road", "sine_road", "table_road", "disturbance",
+]
+
+ROAD_OUTPUTS = ("zr", "zr_dot")
+
+#: ISO 8608 class means of the displacement PSD G_d(n0) at n0 = 0.1 cycle/m [m^3].
+ISO8608_CLASSES = {c: 16e-6 * 4.0 ** i for i, c in enumerate("ABCDEFGH")}
+
+
+def iso8608_roughness(road_class: str) -> float:
+    """Geometric-mean roughness :math:`G_d(n_0)` of an ISO 8608 class A-H [m^3].
+
+    Examples
+    --------
+    >>> from ppfctl.blocks.roads import iso8608_roughness
+    >>> iso8608_roughness("C")          # the paper's G_z(n0) = 256e-6
+    0.000256
+    """
+    key = str(road_class).upper()
+    if key not in ISO8608_CLASSES:
+        raise ValueError(f"road_class = {road_class!r} is invalid: must be one of "
+                         + ", ".join(ISO8608_CLASSES))
+    return ISO8608_CLASSES[key]
+
+
+def iso8608_road(road_class: str, speed_kmh: float, **fields) -> RandomRoad:
+    """A :class:`~ppfctl.params.model.RandomRoad` with the roughness of an ISO 8608 class."""
+    return RandomRoad(speed_kmh=speed_kmh, G_z_n0=iso8608_roughness(road_class),
+                      **fields)
+
+
+def road_noise(road: RandomRoad, duration: float) -> np.ndarray:
+    """The held noise samples :math:`\\omega_k` of eq. (56) for `duration` seconds.
+
+    Sample k holds on :math:`[k h, (k+1) h)` with h = ``road.hold_time``. The
+    sequence depends on the seed only (a longer duration extends it), so every
+    speed sees the same noise, as the paper's tables did.
+    """
+    n = int(math.ceil(duration / road.hold_time - 1e-9)) + 1
+    omega = np.random.default_rng(road.seed).standard_normal(n)
+    if road.noise == "white":
+        omega /= math.sqrt(road.hold_time)
+    return omega
+
+
+def read_road_csv(path: str | os.PathLike, speed_kmh: float | None = None
+                  ) -> FileRoad:
+    """Read a measured road profile.
+
+    Parameters
+    ----------
+    path : path-like
+        CSV with a header row: ``t,zr`` or ``t,zr,zr_dot`` (time [s], height
+        [m], rate [m/s]), or ``x,zr`` (distance [m]) together with `speed_kmh`.
+    speed_kmh : float, optional
+        Required for a distance profile; converts x to t = x / V.
+
+    Returns
+    -------
+    FileRoad
+
+    Raises
+    ------
+    ValueError
+        Missing columns, fewer than two rows, non-numeric or non-finite cells,
+        or a time/distance column that is not strictly increasing; the message
+        names the file, the column and the row.
+    """
+    path = os.fspath(path)
+    try:
+        with open(path, newline="") as fh:
+            rows = list(csv.reader(fh))
+    except OSError as exc:
+        raise ValueError(f"road file {path!r} cannot be read: {exc.strerror}") from None
+    rows = [r for r in rows if r and any(c.strip() for c in r)]
+    if not rows:
+        raise ValueError(f"road file {path!r} is empty: must have a header "
+                         "'t,zr[,zr_dot]' or 'x,zr' and >= 2 rows")
+    header = [c.strip().lower() for c in rows[0]]
+    if "zr" not in header or not ({"t", "x"} & set(header)):
+        raise ValueError(f"road file {path!r} header {rows[0]} is invalid: must "
+                         "name columns 't,zr[,zr_dot]' or 'x,zr'")
+    data = {}
+    for j, name in enumerate(header):
+        col = []
+        for i, r in enumerate(rows[1:], start=2):
+            try:
+                col.append(float(r[j]))
+            except (IndexError, ValueError):
+                cell = r[j] if j < len(r) else "<missing>"
+                raise ValueError(f"road file {path!r} line {i} column {name!r} = "
+                                 f"{cell!r} is invalid: must be a number") from None
+        data[name] = np.array(col)
+    if "t" in data:
+        t = data["t"]
+        source_speed = 0.0 if speed_kmh is None else float(speed_kmh)
+    else:
+        if speed_kmh is None or not speed_kmh > 0:
+            raise ValueError(f"road file {path!r} gives distance x: speed_kmh = "
+                             f"{speed_kmh!r} is invalid: must be > 0")
+        t = data["x"] / (speed_kmh * KMH)
+        source_speed = float(speed_kmh)
+    try:
+        return FileRoad(t=t, zr=data["zr"], zr_dot=data.get("zr_dot"),
+                        speed_kmh=source_speed, source=path)
+    except ValueError as exc:
+        raise ValueError(f"road file {path!r}: {exc}") from None
+
+
+# --------------------------------------------------------------------------
+# Block functions (plain, compiled by numba when available)
+# --------------------------------------------------------------------------
+@jit
+def random_road_rate(zr, omega, p):
+    """Eq. (56): :math:`\\dot z_r = -a z_r + b\\,\\omega`; ``p = [a, b]``."""
+    return -p[0] * zr + p[1] * omega
+
+
+@jit
+def random_road_update(t, x, u, p):
+    """State derivative of the random road; ``u = [omega]``."""
+    dx = np.empty(1)
+    dx[0] = random_road_rate(x[0], u[0], p)
+    return dx
+
+
+@jit
+def random_road_output(t, x, u, p):
+    """``[zr, zr_dot]`` of the random road."""
+    y = np.empty(2)
+    y[0] = x[0]
+    y[1] = random_road_rate(x[0], u[0], p)
+    return y
+
+
+@jit
+def held_noise_output(t, x, u, p):
+    """Sample-and-hold noise: ``p = [hold_time, omega_0, omega_1, ...]``."""
+    n = p.size - 1
+    k = int(math.floor(t / p[0] + 1e-9))  # round-off at the hold instants
+    k = min(max(k, 0), n - 1)
+    y = np.empty(1)
+    y[0] = p[1 + k]
+    return y
+
+
+@jit
+def bump_road(t, p):
+    """Eq. (58) ``(zr, zr_dot)``: ``p = [alpha / divisor, V (m/s), l (m)]``."""
+    amp, v, length = p[0], p[1], p[2]  # read before the branch (see ppfctl.jit)
+    w = 2.0 * math.pi * v / length
+    if 0.0 <= t <= length / v:
+        return amp * (1.0 - math.cos(w * t)), amp * w * math.sin(w * t)
+    return 0.0, 0.0
+
+
+@jit
+def sine_road(t, p):
+    """Sec. 4.3 ``(zr, zr_dot)`` of :math:`z_r = A\\sin 2\\pi f t`; ``p = [A, f]``."""
+    w = 2.0 * math.pi * p[1]
+    return p[0] * math.sin(w * t), p[0] * w * math.cos(w * t)
+
+
+@jit
+def road_acceleration(t, zr_dot, kind, p):
+    """Road acceleration :math:`\\ddot z_r` for the reading ``reference.base="road"``.
+
+    ``kind`` as :data:`ppfctl.engine.driver.ROAD_KINDS` (0 random, 1 bump, 2 sine);
+    `p` the road's packed parameters. On the random road it is
+    :math:`-a\\dot z_r`, the derivative of eq. (56) between the hold instants
+    (the jumps of the held noise are impulses, which no reading of eq. (8) can
+    feed to a mass; they are left out).
+    """
+    if kind == 0:
+        return -p[0] * zr_dot
+    amp, p1 = p[0], p[1]  # read before the branch (see ppfctl.jit)
+    if kind == 1:
+        length = p[2]
+        w = 2.0 * math.pi * p1 / length
+        return amp * w * w * math.cos(w * t) if 0.0 <= t <= length / p1 else 0.0
+    w = 2.0 * math.pi * p1
+    return -amp * w * w * math.sin(w * t)
+
+
+@jit
+def road_acceleration_output(t, x, u, p):
+    """``[zr_ddot]`` from ``u = [zr_dot]``; ``p = [kind, road parameters...]``."""
+    y = np.empty(1)
+    y[0] = road_acceleration(t, u[0], int(p[0]), p[1:])
+    return y
+
+
+@jit
+def table_road(t, p):
+    """Measured profile ``(zr, zr_dot)``: ``p = [n, t_0.., zr_0.., zr_dot_0..]``, linear interpolation."""
+    n = int(p[0])
+    ts = p[1:1 + n]
+    return (np.interp(t, ts, p[1 + n:1 + 2 * n]),
+            np.interp(t, ts, p[1 + 2 * n:1 + 3 * n]))
+
+
+@jit
+def disturbance(t, p):
+    """Table 5: :math:`w = g(a_1\\sin 2\\pi f_1 t + a_2\\sin 2\\pi f_2 t)`; ``p = [g, a1, f1, a2, f2]``."""
+    if p[0] == 0.0:
+        return 0.0
+    return p[0] * (p[1] * math.sin(2.0 * math.pi * p[2] * t)
+                   + p[3] * math.sin(2.0 * math.pi * p[4] * t))
+
+
+@jit
+def _pair(a, b):
+    y = np.empty(2)
+    y[0] = a
+    y[1] = b
+    return y
+
+
+@jit
+def bump_road_output(t, x, u, p):
+    """Block output ``[zr, zr_dot]`` of :func:`bump_road`."""
+    zr, zd = bump_road(t, p)
+    return _pair(zr, zd)
+
+
+@jit
+def sine_road_output(t, x, u, p):
+    """Block output ``[zr, zr_dot]`` of :func:`sine_road`."""
+    zr, zd = sine_road(t, p)
+    return _pair(zr, zd)
+
+
+@jit
+def table_road_output(t, x, u, p):
+    """Block output ``[zr, zr_dot]`` of :func:`table_road`."""
+    zr, zd = table_road(t, p)
+    return _pair(zr, zd)
+
+
+@jit
+def disturbance_output(t, x, u, p):
+    """Block output ``[w]`` of :func:`disturbance`."""
+    y = np.empty(1)
+    y[0] = disturbance(t, p)
+    return y
+
+
+# --------------------------------------------------------------------------
+# Parameters and blocks
+# --------------------------------------------------------------------------
+def road_params(road, duration: float) -> dict:
+    """Block parameters of a road (keys ``road.p`` and, for eq. 56, ``noise.p``)."""
+    if isinstance(road, RandomRoad):
+        v = road.speed
+        a = 2.0 * math.pi * road.n_z * v
+        b = 2.0 * math.pi * road.n0 * math.sqrt(road.G_z_n0 * v)
+        noise = road_noise(road, duration)
+        return {"road.p": np.array([a, b]),
+                "noise.p": np.concatenate(([road.hold_time], noise))}
+    if isinstance(road, BumpRoad):
+        return {"road.p": np.array([road.height / road.amplitude_divisor,
+                                    road.speed, road.length])}
+    if isinstance(road, SineRoad):
+        return {"road.p": np.array([road.amplitude, road.frequency])}
+    if isinstance(road, FileRoad):
+        return {"road.p": np.concatenate(([road.t.size], road.t, road.zr, road.zr_dot))}
+    raise TypeError(f"road = {road!r} is invalid: must be a RandomRoad, BumpRoad, "
+                    "SineRoad or FileRoad")
+
+
+_ROAD_OUTPUT_FUNCS = {"bump": bump_road_output, "sine": sine_road_output,
+                      "file": table_road_output}
+
+
+def _static(func, key, name, inputs, outputs, params):
+    def outfcn(t, x, u, prm):
+        return func(float(t), np.zeros(0), np.asarray(u, dtype=float),
+                    np.asarray(prm[key], dtype=float))
+    return control.NonlinearIOSystem(None, outfcn, inputs=inputs, outputs=outputs, name=name, params=params)
+
+
+def road_acceleration_block(road, duration: float) -> control.NonlinearIOSystem:
+    """Static block ``road_acc``: input ``zr_dot``, output ``zr_ddot`` (:func:`road_acceleration`).
+
+    For a random, bump or sine road (:class:`~ppfctl.params.model.Scenario` rejects
+    the reading with a file road).
+    """
+    kind = {"random": 0.0, "bump": 1.0, "sine": 2.0}[road.kind]
+    p = np.concatenate(([kind], road_params(road, duration)["road.p"]))
+    return _static(road_acceleration_output, "road_acc.p", "road_acc", ("zr_dot",),
+                   ("zr_ddot",), {"road_acc.p": p})
+
+
+def road_blocks(road, duration: float) -> list:
+    """The road as python-control blocks with outputs ``zr, zr_dot``.
+
+    Parameters
+    ----------
+    road : RandomRoad, BumpRoad, SineRoad or FileRoad
+        The road.
+    duration : float
+        Horizon [s]; sizes the noise sequence of a random road.
+
+    Returns
+    -------
+    list of control.NonlinearIOSystem
+        ``[road, noise]`` for eq. (56) (the filter with state ``zr`` and input
+        ``omega``, and the held noise source), ``[road]`` otherwise.
+    """
+    params = road_params(road, duration)
+    if isinstance(road, RandomRoad):
+        filt = make_block(random_road_update, random_road_output,
+                          lambda prm: np.asarray(prm["road.p"], dtype=float), name="road",
+                          inputs=("omega",), outputs=ROAD_OUTPUTS, states=("zr",),
+                          params={"road.p": params["road.p"]})
+        noise = _static(held_noise_output, "noise.p", "noise", 0, ("omega",),
+                        {"noise.p": params["noise.p"]})
+        return [filt, noise]
+    return [_static(_ROAD_OUTPUT_FUNCS[road.kind], "road.p", "road", 0,
+                    ROAD_OUTPUTS, params)]
+
+
+def disturbance_params(dist: Disturbance, m_s: float) -> dict:
+    """Block parameters of the disturbance; a force is turned into ``w = F / m_s``."""
+    gain = 0.0 if not dist.enabled else (1.0 if dist.kind == "acceleration" else 1.0 / m_s)
+    return {"disturbance.p": np.array([gain, dist.a1, dist.f1, dist.a2, dist.f2])}
+
+
+def disturbance_block(dist: Disturbance | None = None, m_s: float = 240.0
+                      ) -> control.NonlinearIOSystem:
+    """Table 5's disturbance as a static block with output ``w`` [m/s^2]."""
+    dist = Disturbance(enabled=True) if dist is None else dist
+    return _static(disturbance_output, "disturbance.p", "disturbance", 0, ("w",),
+                   disturbance_params(dist, m_s))
+
+
+def road_profile(road, t: np.ndarray, duration: float | None = None) -> np.ndarray:
+    """Evaluate ``zr`` and ``zr_dot`` on a time grid, shape ``(2, len(t))``.
+
+    For the random road this integrates eq. (56) exactly over each hold
+    interval (the filter is linear), so it is a reference for the engines.
+    """
+    t = np.asarray(t, dtype=float)
+    if t.ndim != 1 or t.size == 0 or np.any(~np.isfinite(t)) or np.any(np.diff(t) < 0):
+        raise ValueError("t is invalid: must be a non-empty, finite, sorted 1-D array")
+    if t[0] < 0:
+        raise ValueError(f"t[0] = {t[0]} is invalid: must be >= 0")
+    duration = float(t[-1]) if duration is None else duration
+    p = road_params(road, max(duration, float(t[-1])))
+    out = np.empty((2, t.size))
+    if isinstance(road, RandomRoad):
+        a, b = p["road.p"]
+        hold = p["noise.p"][0]
+        omega = p["noise.p"][1:]
+        # sample k holds on [k h, (k+1) h); the 1e-9 absorbs round-off in t / h
+        k = np.minimum(np.floor(t / hold + 1e-9).astype(int), omega.size - 1)
+        # exact solution of the linear filter: state at each hold boundary first
+        edges = np.arange(omega.size + 1) * hold
+        decay = math.exp(-a * hold)
+        gain = (1 - decay) / a if a > 0 else hold
+        z_edge = np.zeros(omega.size + 1)
+        for i in range(omega.size):
+            z_edge[i + 1] = z_edge[i] * decay + b * omega[i] * gain
+        tau = t - edges[k]
+        dk = np.exp(-a * tau)
+        gk = (1 - dk) / a if a > 0 else tau
+        out[0] = z_edge[k] * dk + b * omega[k] * gk
+        out[1] = -a * out[0] + b * omega[k]
+        return out
+    func = _ROAD_OUTPUT_FUNCS[road.kind]
+    rp = p["road.p"]
+    for i, ti in enumerate(t):
+        out[:, i] = func(float(ti), np.zeros(0), np.zeros(0), rp)
+    return out

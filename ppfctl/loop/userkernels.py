@@ -1,0 +1,179 @@
+"""A user's controller kernels, compiled for the default engine.
+
+A controller that is not built into the engine is a pair of plain functions
+``update(t, x, u, p)`` (its states' rates) and ``output(t, x, u, p)`` (its
+outputs, ``u`` first), where ``x`` are its states, ``u`` its measurements and
+``p`` its parameters, each a float64 vector; they may return a tuple (fastest:
+nothing is allocated) or an array. :func:`compile_kernels` compiles each with
+numba and wraps it in a C callback of the fixed signature
+``SIGNATURE``, so that one compiled integrator serves every user's
+controller (a numba first-class function type: the integrator is compiled
+once for the type and cached on disk, and a call costs a few nanoseconds).
+
+The callback reads its sizes from the head of the packed parameter vector
+(:func:`pack_user`): the number of measurements, states and outputs, where
+the controller's states begin in the loop's state vector, and the
+measurements' signal codes (:data:`ppfctl.loop.closedloop.MEASURABLE`). The
+engine gathers the measurements into the first entries of its work vector;
+the output callback writes its outputs after them and the update callback
+writes the rates into the loop's state derivative at the controller's
+offset.
+"""
+from __future__ import annotations
+
+import time
+from typing import Callable
+
+import numpy as np
+
+from ..jit import JIT_ENABLED, jit
+
+__all__ = ["U_NU", "U_NX", "U_NY", "U_XOFF", "U_NP", "U_HEAD", "pack_user", "compile_kernels",
+           "linear_update", "linear_output"]
+
+# head of the packed vector: sizes, the states' offset, then one signal code per
+# measurement, then the parameters
+U_NU, U_NX, U_NY, U_XOFF, U_NP = range(5)
+U_HEAD = 5
+
+if JIT_ENABLED:
+    import warnings
+
+    import numba as _nb
+    from numba import carray, types
+    from numba.core.errors import NumbaExperimentalFeatureWarning
+
+    # the callbacks' type is numba's first-class function type, which it
+    # flags as experimental at every compilation of a caller
+    warnings.filterwarnings("ignore", message="First-class function type",
+                            category=NumbaExperimentalFeatureWarning)
+
+    _PTR = types.CPointer(types.float64)
+    #: ``void(t, X, work, pc, out)`` of both callbacks.
+    SIGNATURE = types.void(types.float64, _PTR, _PTR, _PTR, _PTR)
+else:  # pragma: no cover - the pure-Python leg passes the arrays themselves
+    SIGNATURE = None
+
+    def carray(a, n):
+        return a[:n]
+
+
+def pack_user(codes, n_states: int, n_outputs: int, state_offset: int,
+              params) -> np.ndarray:
+    """The packed vector of a user's controller: head, signal codes, parameters.
+
+    Parameters
+    ----------
+    codes : sequence of int
+        Signal code of each measurement, in the kernel's input order.
+    n_states, n_outputs : int
+        Sizes of ``x`` and of the output kernel's result.
+    state_offset : int
+        Index of the controller's first state in the loop's state vector.
+    params : sequence of float
+        The kernel's ``p``.
+    """
+    head = [len(codes), n_states, n_outputs, state_offset, len(params)]
+    return np.array(head + [float(c) for c in codes] + [float(v) for v in params],
+                    dtype=float)
+
+
+def _wrap_output(fn: Callable):
+    def cb(t, Xp, wp, pp, outp):
+        head = carray(pp, U_HEAD)
+        n_u, n_x, n_y = int(head[U_NU]), int(head[U_NX]), int(head[U_NY])
+        off, p0 = int(head[U_XOFF]), U_HEAD + int(head[U_NU])
+        x = carray(Xp, off + n_x)[off:]
+        work = carray(wp, n_u + n_y)
+        p = carray(pp, p0 + int(head[U_NP]))[p0:]
+        y = fn(t, x, work[:n_u], p)
+        out = carray(outp, n_u + n_y)
+        for i in range(n_y):
+            out[n_u + i] = y[i]
+    return cb
+
+
+def _wrap_update(fn: Callable):
+    def cb(t, Xp, wp, pp, outp):
+        head = carray(pp, U_HEAD)
+        n_u, n_x, off = int(head[U_NU]), int(head[U_NX]), int(head[U_XOFF])
+        p0 = U_HEAD + n_u
+        x = carray(Xp, off + n_x)[off:]
+        work = carray(wp, n_u)
+        p = carray(pp, p0 + int(head[U_NP]))[p0:]
+        dx = fn(t, x, work, p)
+        out = carray(outp, off + n_x)
+        for i in range(n_x):
+            out[off + i] = dx[i]
+    return cb
+
+
+def _no_update(t, Xp, wp, pp, outp):
+    """A static controller's update callback: no states, nothing to write."""
+
+
+_COMPILED: dict = {}
+
+
+def compile_kernels(update: Callable | None, output: Callable) -> tuple[tuple, float]:
+    """The engine's ``(update, output)`` callbacks of a user's kernels, and the
+    seconds their compilation took (0 when this process compiled them before).
+
+    `update` None is a static controller. Plain Python functions are
+    compiled with numba first (nopython mode: they must be numba-compilable).
+    """
+    key = (update, output)
+    t0 = time.perf_counter()
+    if key not in _COMPILED:
+        if JIT_ENABLED:
+            nj = lambda f: f if hasattr(f, "py_func") else _nb.njit(  # noqa: E731
+                error_model="numpy")(f)
+            upd = _nb.cfunc(SIGNATURE, error_model="numpy")(
+                _no_update if update is None else _wrap_update(nj(update)))
+            out = _nb.cfunc(SIGNATURE, error_model="numpy")(_wrap_output(nj(output)))
+        else:  # pragma: no cover
+            upd = _no_update if update is None else _wrap_update(update)
+            out = _wrap_output(output)
+        _COMPILED[key] = (upd, out)
+        return _COMPILED[key], time.perf_counter() - t0
+    return _COMPILED[key], 0.0
+
+
+@jit
+def _linear_sizes(x, u, p):
+    n_x, n_u = x.size, u.size
+    n_y = (p.size - n_x * n_x - n_x * n_u) // (n_x + n_u)
+    return n_x, n_u, n_y
+
+
+@jit
+def linear_update(t, x, u, p):
+    """``A x + B u`` of a linear controller; ``p`` is ``A, B, C, D`` row by row."""
+    n_x, n_u, _ = _linear_sizes(x, u, p)
+    dx = np.zeros(n_x)
+    for i in range(n_x):
+        acc = 0.0
+        for j in range(n_x):
+            acc += p[i * n_x + j] * x[j]
+        b = n_x * n_x + i * n_u
+        for j in range(n_u):
+            acc += p[b + j] * u[j]
+        dx[i] = acc
+    return dx
+
+
+@jit
+def linear_output(t, x, u, p):
+    """``C x + D u`` of a linear controller (see :func:`linear_update`)."""
+    n_x, n_u, n_y = _linear_sizes(x, u, p)
+    c0 = n_x * n_x + n_x * n_u
+    d0 = c0 + n_y * n_x
+    y = np.zeros(n_y)
+    for i in range(n_y):
+        acc = 0.0
+        for j in range(n_x):
+            acc += p[c0 + i * n_x + j] * x[j]
+        for j in range(n_u):
+            acc += p[d0 + i * n_u + j] * u[j]
+        y[i] = acc
+    return y
