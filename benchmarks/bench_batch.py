@@ -16,7 +16,7 @@ import tempfile
 import time
 
 import ppfctl
-from ppfctl.params.model import preset
+from ppfctl.params.presets import preset
 from ppfctl.studies.sweep import SweepGrid, run_batch
 
 

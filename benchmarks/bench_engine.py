@@ -12,7 +12,7 @@ import platform
 import time
 
 import ppfctl
-from ppfctl.params.model import preset
+from ppfctl.params.presets import preset
 
 
 def timed(*args, repeat=3, **kw):
@@ -81,7 +81,7 @@ def controller_cost(n_eval=1_000_000):
     from ppfctl.loop.closedloop import loop_params
     from ppfctl.blocks.controllers.proposed import (fac_law, pack_fac, pack_proposed,
                                                     proposed_law)
-    from ppfctl.params.model import paper_scenario
+    from ppfctl.params.scenario import paper_scenario
 
     scn = paper_scenario("random")
     pcp = pack_proposed(loop_params("proposed", scn))

@@ -20,7 +20,7 @@ import numpy as np
 import ppfctl
 from ppfctl.analysis import frontier as fr
 from ppfctl.analysis.metrics import rms
-from ppfctl.params.model import paper_scenario
+from ppfctl.params.scenario import paper_scenario
 
 #: frontier points at 100 km/h: near an RMS tyre-load ratio of 0.20, and the knee (0.113)
 DESIGNS = {"tyre020": {"q_acc": 1.0, "q_tyre": 0.0316, "q_defl": 0.1, "r_force": 1e-3},

@@ -17,7 +17,8 @@ import numpy as np
 
 import ppfctl
 from ppfctl.blocks.controllers.proposed import CONTROLLER_INPUTS, proposed_block
-from ppfctl.params.model import BumpRoad, ControllerParams, SuspensionParams
+from ppfctl.params.roads import BumpRoad
+from ppfctl.params.model import ControllerParams, SuspensionParams
 from ppfctl.blocks.plant import plant_block
 from ppfctl.blocks.reference import reference_block
 from ppfctl.blocks.roads import road_blocks
@@ -72,7 +73,7 @@ print("python-control:", resp.success)
 # %%
 # The same loop in the compiled engine
 # ------------------------------------
-# A :class:`~ppfctl.params.model.Scenario` with the same car, road and controller.
+# A :class:`~ppfctl.params.scenario.Scenario` with the same car, road and controller.
 scn = dataclasses.replace(ppfctl.paper_scenario("random"), name="my car", plant=car,
                           road=road, duration=T)
 fast = ppfctl.simulate(scn, "proposed")

@@ -24,7 +24,7 @@ import matplotlib.pyplot as plt
 import ppfctl
 from ppfctl.analysis import comfort
 from ppfctl.plotting import runs as plotting
-from ppfctl.params.model import preset
+from ppfctl.params.presets import preset
 
 runs = {c: ppfctl.simulate("random", c, speed_kmh=100, seed=0, duration=30.0)
         for c in ("passive", "fac", "proposed")}

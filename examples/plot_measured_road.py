@@ -6,7 +6,7 @@ A measured road profile is a CSV file with a header row: ``t,zr`` (time [s],
 height [m]), ``t,zr,zr_dot`` or, as here, ``x,zr`` (distance [m]) together
 with the speed. :func:`ppfctl.blocks.roads.read_road_csv` reads and checks it (a bad
 cell is reported with its line and column) and returns a
-:class:`~ppfctl.params.model.FileRoad`, which any scenario can use. From the shell
+:class:`~ppfctl.params.roads.FileRoad`, which any scenario can use. From the shell
 the same run is::
 
     ppfctl simulate --road file --road-file road.csv --speed 36 --controller passive

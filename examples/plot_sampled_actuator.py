@@ -25,7 +25,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import ppfctl
-from ppfctl.params.model import paper_scenario, plant_mismatch
+from ppfctl.params.scenario import paper_scenario, plant_mismatch
 
 rates = {"continuous": None, "10 kHz": 1e-4, "5 kHz": 2e-4, "2 kHz": 5e-4}
 # outputs at 50 kHz: several per hold, so that RMS values see what the car
@@ -99,7 +99,7 @@ print(f"sensor noise: RMS acc. {noisy.metrics['rms_acc']:.4f} m/s², "
 
 # %%
 # The controllers use only :math:`\theta = 1/m_s` of the plant
-# (``controller.m_s_nominal``); :func:`~ppfctl.params.model.plant_mismatch` gives the
+# (``controller.m_s_nominal``); :func:`~ppfctl.params.scenario.plant_mismatch` gives the
 # overrides of a car that is heavier, or stiffer, than they believe.
 over = plant_mismatch(paper_scenario("random"), m_s=0.2, k_s3=0.5, c_s2=0.5)
 print(over)

@@ -15,7 +15,7 @@ import ppfctl
 # Two runs
 # --------
 # :func:`ppfctl.simulate` takes a scenario name (or a
-# :class:`~ppfctl.params.model.Scenario`), a controller and any overrides, and
+# :class:`~ppfctl.params.scenario.Scenario`), a controller and any overrides, and
 # returns a :class:`~ppfctl.simulation.simulate.SimulationResult`: a
 # :class:`control.TimeResponseData` with the run's metrics and status.
 passive = ppfctl.simulate("random", "passive", speed_kmh=100, duration=10.0)

@@ -23,7 +23,7 @@ from importlib import resources
 import matplotlib.pyplot as plt
 
 import ppfctl
-from ppfctl.params.model import preset
+from ppfctl.params.presets import preset
 
 record = json.loads(resources.files("ppfctl").joinpath("data/tuned_random.json").read_text())
 print(record["command"])

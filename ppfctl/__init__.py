@@ -2,7 +2,7 @@
 active suspensions tracking a bioinspired reference model (Hu et al.), on
 python-control.
 """
-from .params.model import paper_scenario
+from .params.scenario import paper_scenario
 from .loop.closedloop import closed_loop
 from .loop.registry import ControllerSpec, register_controller
 from .simulation.simulate import SimulationResult, simulate

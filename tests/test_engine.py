@@ -163,7 +163,8 @@ def test_seed_on_deterministic_road_rejected():
 
 
 def _file_scenario():
-    from ppfctl.params.model import FileRoad, paper_scenario
+    from ppfctl.params.roads import FileRoad
+    from ppfctl.params.scenario import paper_scenario
     import dataclasses
     t = np.linspace(0.0, 0.5, 501)
     road = FileRoad(t=t, zr=0.01 * np.sin(2 * np.pi * 3 * t))

@@ -9,7 +9,8 @@ from numpy.testing import assert_allclose
 
 import ppfctl
 from ppfctl.analysis import frontier as fr
-from ppfctl.params.model import BumpRoad, paper_scenario
+from ppfctl.params.roads import BumpRoad
+from ppfctl.params.scenario import paper_scenario
 from ppfctl.blocks.roads import road_noise
 
 SCN = paper_scenario("random")

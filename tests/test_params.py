@@ -12,9 +12,9 @@ import re
 import numpy as np
 import pytest
 
-from ppfctl.params.model import (KMH, PPF, BioinspiredParams, BumpRoad, ControllerParams,
-                                 Disturbance, FileRoad, RandomRoad, Scenario, SineRoad,
-                                 SuspensionParams, paper_scenario)
+from ppfctl.params.roads import KMH, BumpRoad, Disturbance, FileRoad, RandomRoad, SineRoad
+from ppfctl.params.model import PPF, BioinspiredParams, ControllerParams, SuspensionParams
+from ppfctl.params.scenario import Scenario, paper_scenario
 
 NAN, INF = float("nan"), float("inf")
 

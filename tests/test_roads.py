@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from ppfctl.params.model import KMH, BumpRoad, Disturbance, FileRoad, RandomRoad, SineRoad
+from ppfctl.params.roads import KMH, BumpRoad, Disturbance, FileRoad, RandomRoad, SineRoad
 from ppfctl.blocks.roads import (ISO8608_CLASSES, disturbance_block, iso8608_road,
                                  iso8608_roughness, read_road_csv, road_blocks, road_noise,
                                  road_params, road_profile)

@@ -10,7 +10,9 @@ import ppfctl.simulation.sampled
 from ppfctl.cli.app import main
 from ppfctl.loop.closedloop import loop_params
 from ppfctl.blocks.controllers.proposed import held_block, held_force, held_params, pack_held
-from ppfctl.params.model import ActuatorParams, paper_scenario, plant_mismatch, preset
+from ppfctl.params.model import ActuatorParams
+from ppfctl.params.scenario import paper_scenario, plant_mismatch
+from ppfctl.params.presets import preset
 from ppfctl.simulation.sampled import sample_instants
 
 # a FAC slow enough to sample at 1 kHz (the default lambda2 = 1e4 puts the

@@ -7,7 +7,7 @@ import pytest
 import sympy as sp
 
 from ppfctl.analysis import frontier as fr
-from ppfctl.params.model import paper_scenario
+from ppfctl.params.scenario import paper_scenario
 from ppfctl.analysis.symbolic import CLAIMS, check_claim
 from ppfctl.analysis.symbolic.invariant import (Ks, Ku, body_transfer, kt, ms, mu, s,
                                                 wheel_hop_share)

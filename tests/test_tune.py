@@ -13,7 +13,8 @@ import numpy as np
 import pytest
 
 from ppfctl.cli.app import main
-from ppfctl.params.model import load_params, paper_scenario, preset
+from ppfctl.params.presets import load_params, preset
+from ppfctl.params.scenario import paper_scenario
 from ppfctl.studies.sweep import run_one
 from ppfctl.studies.tune.search import (CONSTRAINTS, SPACE, XI0, Limits, RunLog, SearchSpace,
                                         TuneProblem, assess, decode, encode, prescreen, tune)

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 import ppfctl
-from ppfctl.params.model import paper_scenario
+from ppfctl.params.scenario import paper_scenario
 from ppfctl.analysis.verify import initial_conditions, local_stability, verify
 
 

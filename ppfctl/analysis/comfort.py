@@ -27,7 +27,7 @@ import numpy as np
 from scipy import signal
 
 from .metrics import rms
-from ..params.model import Scenario, paper_scenario
+from ..params.scenario import Scenario, paper_scenario
 from ..blocks.plant import PLANT_OUTPUTS, PLANT_STATES, plant_block
 from ..blocks.reference import REFERENCE_STATES, reference_block
 

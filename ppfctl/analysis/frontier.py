@@ -44,7 +44,9 @@ import numpy as np
 from scipy.linalg import expm
 from scipy.special import roots_legendre
 
-from ..params.model import RandomRoad, Scenario, SuspensionParams
+from ..params.roads import RandomRoad
+from ..params.scenario import Scenario
+from ..params.model import SuspensionParams
 from ..blocks.plant import PLANT_INPUTS, PLANT_OUTPUTS, PLANT_STATES, plant_block
 
 __all__ = ["LQRDesign", "Front", "RiccatiError", "linearised_plant", "lqr_design",
@@ -208,7 +210,7 @@ def lqr_design(scenario: Scenario, *, q_acc: float = 1.0, q_tyre: float = 1.0,
     Examples
     --------
     >>> from ppfctl.analysis.frontier import lqr_design
-    >>> from ppfctl.params.model import paper_scenario
+    >>> from ppfctl.params.scenario import paper_scenario
     >>> d = lqr_design(paper_scenario("random"), q_acc=1.0, q_tyre=10.0)
     >>> d.states, d.cancel
     (('x1', 'x2', 'x3', 'x4'), True)
@@ -264,7 +266,7 @@ def passive_design(scenario: Scenario) -> LQRDesign:
     Examples
     --------
     >>> from ppfctl.analysis.frontier import passive_design
-    >>> from ppfctl.params.model import paper_scenario
+    >>> from ppfctl.params.scenario import paper_scenario
     >>> passive_design(paper_scenario("random")).gains["x1"]
     0.0
     """
@@ -363,7 +365,7 @@ def covariance_metrics(scenario: Scenario, design: LQRDesign | None = None, *,
     Examples
     --------
     >>> from ppfctl.analysis.frontier import covariance_metrics
-    >>> from ppfctl.params.model import paper_scenario
+    >>> from ppfctl.params.scenario import paper_scenario
     >>> m = covariance_metrics(paper_scenario("random"))
     >>> 0.2 < m["rms_acc"] < 0.3, m["rms_force"]
     (True, 0.0)
@@ -426,7 +428,7 @@ def road_to_acceleration(scenario: Scenario, design: LQRDesign | None,
     --------
     >>> import math
     >>> from ppfctl.analysis.frontier import road_to_acceleration
-    >>> from ppfctl.params.model import paper_scenario
+    >>> from ppfctl.params.scenario import paper_scenario
     >>> scn = paper_scenario("random")
     >>> h = road_to_acceleration(scn, None, [1e-3])
     >>> bool(abs(h[0]) < 1e-3)        # the car follows a slow road
@@ -466,7 +468,7 @@ def output_psd(scenario: Scenario, design: LQRDesign | None, f: np.ndarray, *,
     --------
     >>> import numpy as np
     >>> from ppfctl.analysis.frontier import output_psd
-    >>> from ppfctl.params.model import paper_scenario
+    >>> from ppfctl.params.scenario import paper_scenario
     >>> s = output_psd(paper_scenario("random"), None, np.array([1.2, 14.0]))
     >>> bool(s[0] > s[1])       # per Hz, the passive body mode outweighs the wheel hop
     True
@@ -579,7 +581,7 @@ def frontier(scenario: Scenario, *, speeds=(20.0, 40.0, 60.0, 100.0), n_points: 
     Examples
     --------
     >>> from ppfctl.analysis.frontier import frontier
-    >>> from ppfctl.params.model import paper_scenario
+    >>> from ppfctl.params.scenario import paper_scenario
     >>> front = frontier(paper_scenario("random"), speeds=(100.0,), n_points=4,
     ...                  q_defl_values=(1.0,), r_force_values=(0.0,))[100.0]
     >>> bool(all(front.rms_acc[1:] < front.rms_acc[:-1]))
@@ -716,7 +718,7 @@ def lqr_force(design: LQRDesign, x: np.ndarray, plant: SuspensionParams,
     --------
     >>> import numpy as np
     >>> from ppfctl.analysis.frontier import lqr_design, lqr_force
-    >>> from ppfctl.params.model import paper_scenario
+    >>> from ppfctl.params.scenario import paper_scenario
     >>> scn = paper_scenario("random")
     >>> d = lqr_design(scn, q_tyre=10.0, q_defl=1.0)
     >>> lqr_force(d, np.zeros(4), scn.plant)
@@ -741,7 +743,7 @@ def lqr_block(design: LQRDesign, plant: SuspensionParams, name: str = "controlle
     Examples
     --------
     >>> from ppfctl.analysis.frontier import lqr_block, lqr_design
-    >>> from ppfctl.params.model import paper_scenario
+    >>> from ppfctl.params.scenario import paper_scenario
     >>> scn = paper_scenario("random")
     >>> lqr_block(lqr_design(scn, q_defl=1.0), scn.plant).input_labels
     ['x1', 'x2', 'x3', 'x4']
@@ -787,7 +789,7 @@ def lqr_response(scenario: Scenario, design: LQRDesign, *, duration: float | Non
     Examples
     --------
     >>> from ppfctl.analysis.frontier import lqr_design, lqr_response
-    >>> from ppfctl.params.model import paper_scenario
+    >>> from ppfctl.params.scenario import paper_scenario
     >>> scn = paper_scenario("random")
     >>> r = lqr_response(scn, lqr_design(scn, q_defl=1.0), duration=0.05)
     >>> r.output_labels

@@ -20,7 +20,7 @@ import numpy as np
 
 from ..jit import jit
 from .nlsys import make_block
-from ..params.model import KMH, BumpRoad, Disturbance, FileRoad, RandomRoad, SineRoad
+from ..params.roads import KMH, BumpRoad, Disturbance, FileRoad, RandomRoad, SineRoad
 
 __all__ = [
     "ROAD_OUTPUTS", "road_acceleration", "road_acceleration_output",
@@ -55,7 +55,7 @@ def iso8608_roughness(road_class: str) -> float:
 
 
 def iso8608_road(road_class: str, speed_kmh: float, **fields) -> RandomRoad:
-    """A :class:`~ppfctl.params.model.RandomRoad` with the roughness of an ISO 8608 class."""
+    """A :class:`~ppfctl.params.roads.RandomRoad` with the roughness of an ISO 8608 class."""
     return RandomRoad(speed_kmh=speed_kmh, G_z_n0=iso8608_roughness(road_class),
                       **fields)
 
@@ -313,7 +313,7 @@ def _static(func, key, name, inputs, outputs, params):
 def road_acceleration_block(road, duration: float) -> control.NonlinearIOSystem:
     """Static block ``road_acc``: input ``zr_dot``, output ``zr_ddot`` (:func:`road_acceleration`).
 
-    For a random, bump or sine road (:class:`~ppfctl.params.model.Scenario` rejects
+    For a random, bump or sine road (:class:`~ppfctl.params.scenario.Scenario` rejects
     the reading with a file road).
     """
     kind = {"random": 0.0, "bump": 1.0, "sine": 2.0}[road.kind]

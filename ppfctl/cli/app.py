@@ -102,7 +102,7 @@ def _params_arg(parser) -> None:
 
 def _params(args) -> dict:
     """The overrides of ``--params`` (checked: a bad file is a one-line error)."""
-    from ..params.model import load_params
+    from ..params.presets import load_params
 
     try:
         return load_params(args.params)
@@ -289,7 +289,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _scenario_for(args):
-    from ..params.model import paper_scenario
+    from ..params.scenario import paper_scenario
     from ..blocks.roads import read_road_csv
 
     if args.road == "file":

@@ -21,7 +21,8 @@ from typing import Any
 
 import control
 
-from ..params.model import RandomRoad, Scenario, paper_scenario
+from ..params.roads import RandomRoad
+from ..params.scenario import Scenario, paper_scenario
 from ..blocks.plant import PLANT_OUTPUTS, PLANT_STATES, plant_block, plant_params
 from ..blocks.reference import (REFERENCE_OUTPUTS, REFERENCE_STATES, reference_block,
                                 reference_params)
@@ -80,7 +81,7 @@ def closed_loop(controller: Any = "proposed", scenario: Scenario | str | None = 
         user's -- or a user's controller (:mod:`ppfctl.loop.registry`).
     scenario : Scenario or str, optional
         Parameters, road and disturbance; a name is passed to
-        :func:`~ppfctl.params.model.paper_scenario`. Default: the random road.
+        :func:`~ppfctl.params.scenario.paper_scenario`. Default: the random road.
     name : str
         Name of the interconnected system.
 

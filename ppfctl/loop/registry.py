@@ -32,7 +32,8 @@ import numpy as np
 
 from ..blocks.controllers import proposed as _c
 from ..blocks.nlsys import make_block
-from ..params.model import ControllerParams, Scenario
+from ..params.model import ControllerParams
+from ..params.scenario import Scenario
 from ..blocks.plant import PLANT_STATES
 from ..blocks.reference import REFERENCE_OUTPUTS
 
@@ -83,7 +84,7 @@ class ControllerSpec:
         The loop signals it reads, in the order of its kernels' ``u``
         (names of :data:`MEASURABLE`).
     states : tuple of str or callable
-        State names, or a function of the :class:`~ppfctl.params.model.Scenario`
+        State names, or a function of the :class:`~ppfctl.params.scenario.Scenario`
         giving them (the FAC's rule weights depend on its number of sets).
     update, output : callable, optional
         A user's kernels ``update(t, x, u, params) -> dx`` and

@@ -53,7 +53,9 @@ from ..engine import driver as _ig
 from ..loop.closedloop import loop_params, output_labels, state_labels, wire
 from ..blocks.controllers.proposed import (H_F0, H_T0, H_U, held_block, held_force,
                                            held_params, pack_held, unpack_held)
-from ..params.model import ActuatorParams, RandomRoad, Scenario
+from ..params.model import ActuatorParams
+from ..params.roads import RandomRoad
+from ..params.scenario import Scenario
 from ..blocks.plant import PLANT_STATES
 from ..blocks.reference import REFERENCE_STATES
 from ..loop.registry import ControllerSpec, get_controller, resolve_controller
@@ -143,7 +145,7 @@ def held_loop(scenario: Scenario, name: str = "sampled_loop") -> control.Interco
 
     Examples
     --------
-    >>> from ppfctl.params.model import paper_scenario
+    >>> from ppfctl.params.scenario import paper_scenario
     >>> from ppfctl.simulation.sampled import held_loop
     >>> sys = held_loop(paper_scenario("random"))
     >>> sys.nstates, sys.output_labels[14]

@@ -28,7 +28,8 @@ from ..engine import driver as _ig
 from ..jit import load as _jit_load
 from ..loop.closedloop import closed_loop, loop_params, output_labels, state_labels
 from ..analysis.metrics import METRIC_NAMES, run_metrics
-from ..params.model import BumpRoad, FileRoad, RandomRoad, Scenario, paper_scenario
+from ..params.roads import BumpRoad, FileRoad, RandomRoad
+from ..params.scenario import Scenario, paper_scenario
 from ..blocks.plant import pack_plant
 from ..blocks.reference import pack_reference
 from ..loop.registry import ControllerSpec, resolve_controller
@@ -175,7 +176,7 @@ def resolve_scenario(scenario: Scenario | str = "random", *,
                      speed_kmh: float | None = None, duration: float | None = None,
                      seed: int | None = None, x0=None, disturbance: bool | None = None,
                      overrides: Mapping[str, Any] | None = None) -> Scenario:
-    """A :class:`~ppfctl.params.model.Scenario` from a name or object plus the common overrides.
+    """A :class:`~ppfctl.params.scenario.Scenario` from a name or object plus the common overrides.
 
     Explicit arguments are applied first, then `overrides` (dotted keys).
     """
@@ -353,7 +354,7 @@ def simulate(scenario: Scenario | str = "random", controller: str = "proposed", 
     Parameters
     ----------
     scenario : Scenario or {"random", "bump", "sine"}
-        Parameter set, road and initial state (:func:`~ppfctl.params.model.paper_scenario`).
+        Parameter set, road and initial state (:func:`~ppfctl.params.scenario.paper_scenario`).
     controller : str, ControllerSpec, control.StateSpace or (K, measurements)
         Controller (:func:`~ppfctl.loop.closedloop.closed_loop`): a registered name
         (``"proposed"``, ``"passive"``, ``"fac"``, ``"fac-ppf"`` or a user's),

@@ -2,7 +2,7 @@
 
 :func:`degradation` runs the random-road case of Sec. 4.1 (100 km/h, 50 s,
 seed 0) for the proposed controller with the paper's parameter set, the tuned
-preset when the project ships one (``ppfctl.params.model.preset("tuned")``), and the
+preset when the project ships one (``ppfctl.params.presets.preset("tuned")``), and the
 FAC, under each of :data:`CONDITIONS`: the continuous controller, zero-order
 holds from 10 kHz down to 200 Hz, first-order actuator lags, a 1.5 kN force
 limit, sensor noise, a plant that differs from the controllers' nominal one,
@@ -14,10 +14,10 @@ from __future__ import annotations
 
 import math
 import os
-from typing import Any, Callable, Mapping, Sequence
+from typing import Any, Callable, Sequence
 
-from ..params import model as _params
-from ..params.model import Scenario, paper_scenario, plant_mismatch
+from ..params.presets import preset
+from ..params.scenario import Scenario, paper_scenario, plant_mismatch
 from ..plotting.runs import _figure, _finish
 from ..loop.registry import get_controller
 from ..simulation.simulate import simulate
@@ -41,7 +41,7 @@ U_MAX = 1500.0
 #: Sensor noise standard deviations on x1..x4: 0.1 mm and 1 mm/s (the noise
 #: rows also take a tenth of it).
 SENSOR_NOISE = (1e-4, 1e-3, 1e-4, 1e-3)
-#: Plant mismatch of its row (:func:`~ppfctl.params.model.plant_mismatch`): the car
+#: Plant mismatch of its row (:func:`~ppfctl.params.scenario.plant_mismatch`): the car
 #: 20 % heavier than the controllers believe, the nonlinear spring and damper
 #: coefficients 50 % larger.
 MISMATCH = {"m_s": 0.2, "k_s2": 0.5, "k_s3": 0.5, "c_s2": 0.5}
@@ -71,8 +71,8 @@ CONDITIONS: tuple = (
 def systems() -> list[tuple[str, str, Scenario]]:
     """The compared designs: ``(name, controller, scenario)``.
 
-    The proposed controller with the Sec. 4.1 set, the tuned preset if
-    :mod:`ppfctl.params.model` has ``preset("tuned")``, and the FAC with its
+    The proposed controller with the Sec. 4.1 set, the tuned preset
+    (:func:`~ppfctl.params.presets.preset`) if this install ships it, and the FAC with its
     defaults (:class:`~ppfctl.params.model.FACParams`), all on the random road.
 
     Examples
@@ -83,16 +83,12 @@ def systems() -> list[tuple[str, str, Scenario]]:
     """
     scn = paper_scenario("random")
     out = [("proposed (Sec. 4.1)", "proposed", scn)]
-    preset = getattr(_params, "preset", None)
-    if preset is not None:
-        try:
-            tuned = preset("tuned")
-        except (ValueError, KeyError, OSError):  # no tuned data in this install
-            tuned = None
-        if isinstance(tuned, Mapping):
-            tuned = scn.with_overrides(tuned)
-        if isinstance(tuned, Scenario):
-            out.append(("proposed (tuned)", "proposed", tuned))
+    try:
+        tuned = preset("tuned")
+    except (ValueError, KeyError, OSError):  # no tuned data in this install
+        tuned = None
+    if tuned is not None:
+        out.append(("proposed (tuned)", "proposed", scn.with_overrides(tuned)))
     out.append(("FAC", "fac", scn))
     return out
 

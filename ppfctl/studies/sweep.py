@@ -33,7 +33,7 @@ import numpy as np
 
 from ..loop.registry import controller_names, get_controller
 from ..analysis.metrics import METRIC_NAMES
-from ..params.model import SCENARIOS, paper_scenario
+from ..params.scenario import SCENARIOS, paper_scenario
 from ..simulation.simulate import TIMING_FIELDS
 
 __all__ = ["SweepGrid", "parse_range", "run_one", "run_batch", "sweep",
@@ -114,7 +114,7 @@ class SweepGrid:
     params : tuple of (key, values)
         Swept parameters by dotted key (``("plant.m_s", (210.0, 220.0))``).
     scenario : {"random", "bump", "sine"}
-        Base scenario (:func:`~ppfctl.params.model.paper_scenario`).
+        Base scenario (:func:`~ppfctl.params.scenario.paper_scenario`).
     duration : float
         Horizon of every run [s].
     disturbance : bool

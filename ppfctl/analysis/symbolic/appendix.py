@@ -212,7 +212,7 @@ def _check_ic(scn) -> Verdict:
 
 def _ic_claim(name: str):
     def build():
-        from ...params.model import paper_scenario
+        from ...params.scenario import paper_scenario
         return paper_scenario(name)
 
     def mutate(scn):

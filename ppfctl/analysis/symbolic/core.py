@@ -191,7 +191,7 @@ def passive_run():
 def road_bounds(name: str) -> tuple[float, float]:
     """``(max|z_r|, max|dz_r/dt|)`` of a paper road: ``"random"`` (100 km/h, seed 0,
     50 s), ``"bump"`` (eq. 58, 40 km/h) or ``"sine"``, from :mod:`ppfctl.blocks.roads`."""
-    from ...params.model import paper_scenario
+    from ...params.scenario import paper_scenario
     from ...blocks.roads import road_profile
 
     scn = paper_scenario(name)

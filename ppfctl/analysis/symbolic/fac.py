@@ -279,7 +279,7 @@ def _check_k3(gains) -> Verdict:
        "eq. (53)'s first step needs", "None needed.", check=_check_k3,
        mutate=lambda g: {**g, "random": 0.4})
 def _eq53_k3():
-    from ...params.model import paper_scenario
+    from ...params.scenario import paper_scenario
     return {n: paper_scenario(n).controller.k3 for n in ("random", "bump", "sine")}
 
 

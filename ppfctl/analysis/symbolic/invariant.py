@@ -13,7 +13,8 @@ import math
 import numpy as np
 import sympy as sp
 
-from ...params.model import SuspensionParams, paper_scenario
+from ...params.model import SuspensionParams
+from ...params.scenario import paper_scenario
 from .core import Verdict, claim, fmt
 
 s = sp.Symbol("s")

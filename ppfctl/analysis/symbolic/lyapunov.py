@@ -89,7 +89,7 @@ def _check_eq25(st) -> Verdict:
     nonneg = all(sp.simplify(e.subs(Q, Qp)).is_nonnegative for e in ends)
     # Q1 is finite on the funnel:
     # |xi2 rho2 - xi1 rho1_dot| <= dmax2 rho20 + dmax1 l1 (rho10 - rho1inf)
-    from ...params.model import paper_scenario
+    from ...params.scenario import paper_scenario
     rows = []
     for name in ("random", "bump", "sine"):
         c = paper_scenario(name).controller

@@ -177,7 +177,7 @@ class RunCache:
         step is taken when it finishes.
     params : mapping, optional
         Controller overrides of every proposed run (``--params``, e.g.
-        :func:`ppfctl.params.model.preset`); default: the printed sets.
+        :func:`ppfctl.params.presets.preset`); default: the printed sets.
     workers : int, optional
         Processes of :meth:`fetch_planned` (:func:`ppfctl.studies.sweep.run_batch`;
         default 1: in-process).

@@ -64,7 +64,8 @@ from typing import Any, Iterable, Mapping, Sequence
 import numpy as np
 
 from ..reproduce.tables import _json_default
-from ...params.model import SCENARIOS, ControllerParams, Scenario, paper_scenario
+from ...params.scenario import SCENARIOS, Scenario, paper_scenario
+from ...params.model import ControllerParams
 from ..sweep import _repair, run_batch
 
 __all__ = ["Dimension", "SPACE", "XI0", "PENALTY", "METRICS", "STEPS_PER_SECOND", "SearchSpace", "Limits",
@@ -238,7 +239,7 @@ def decode(values: Mapping[str, float], scenarios: Sequence[Scenario]) -> dict:
 
     Examples
     --------
-    >>> from ppfctl.params.model import paper_scenario
+    >>> from ppfctl.params.scenario import paper_scenario
     >>> from ppfctl.studies.tune.search import decode
     >>> v = dict(K1=10.0, K2=1e3, K3=1e4, w1=0.1, w2=10.0, w3=100.0, r=1.0, l=1.0)
     >>> ov = decode(v, [paper_scenario("random")])
@@ -293,7 +294,7 @@ def encode(controller: ControllerParams, theta: float) -> dict:
 
     Examples
     --------
-    >>> from ppfctl.params.model import paper_scenario
+    >>> from ppfctl.params.scenario import paper_scenario
     >>> from ppfctl.studies.tune.search import decode, encode
     >>> scn = paper_scenario("random")
     >>> v = dict(K1=10.0, K2=1e3, K3=1e4, w1=0.1, w2=10.0, w3=100.0, r=2.0, l=1.0)
@@ -454,7 +455,7 @@ class TuneProblem:
     Parameters
     ----------
     scenarios : tuple of str
-        Roads of :data:`~ppfctl.params.model.SCENARIOS` tuned on together.
+        Roads of :data:`~ppfctl.params.scenario.SCENARIOS` tuned on together.
     speeds_kmh : tuple of float, optional
         Speeds of the random and bump roads (default: 20, 40, 60, 100 km/h
         with a random road, else 40); the sine road runs once.
@@ -649,7 +650,7 @@ def prescreen(overrides: Mapping, scenarios: Sequence[Scenario]) -> str:
 
     Examples
     --------
-    >>> from ppfctl.params.model import paper_scenario
+    >>> from ppfctl.params.scenario import paper_scenario
     >>> from ppfctl.studies.tune.search import prescreen
     >>> prescreen({}, [paper_scenario("random")])            # the printed set
     'unstable at rest: eigenvalue +0.87... + 87j 1/s (13.8 Hz)'

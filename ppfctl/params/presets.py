@@ -1,0 +1,106 @@
+"""Named controller parameter sets and parameter files (``--params``).
+"""
+from __future__ import annotations
+
+import json
+import os
+
+from .scenario import paper_scenario
+
+__all__ = ["PRESETS", "preset", "load_params"]
+
+
+# --------------------------------------------------------------------------
+# Controller parameter presets (``--params``)
+# --------------------------------------------------------------------------
+#: Named controller parameter sets: ``"paper"`` (the printed sets, no
+#: overrides) and ``"tuned"`` (the random-road set found by ``ppfctl tune``,
+#: package data with the command that produced it).
+PRESETS = {"paper": None, "tuned": "data/tuned_random.json"}
+
+
+def _params_record(text: str, source: str) -> dict:
+    """The ``overrides`` of a parameter file's JSON text, checked."""
+    try:
+        record = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"params = {source!r} is invalid: not JSON ({exc.msg} at line "
+                         f"{exc.lineno})") from None
+    if not isinstance(record, dict) or not isinstance(record.get("overrides"), dict):
+        raise ValueError(f"params = {source!r} is invalid: must be a JSON object with an "
+                         "'overrides' object of dotted keys (as ppfctl tune writes)")
+    overrides = record["overrides"]
+    # every key and value must make a valid scenario before anything runs
+    paper_scenario("random").with_overrides(overrides)
+    return overrides
+
+
+def preset(name: str = "tuned") -> dict:
+    """The dotted overrides of a named controller parameter set.
+
+    Parameters
+    ----------
+    name : {"paper", "tuned"}
+        ``"paper"``: the printed sets of Sec. 4 (no overrides; the default of
+        every command). ``"tuned"``: the random-road set shipped in
+        ``ppfctl/data/tuned_random.json``, found by ``ppfctl tune`` (the file
+        records the command).
+
+    Returns
+    -------
+    dict
+        Dotted keys for :meth:`~ppfctl.params.scenario.Scenario.with_overrides` (``controller.*``).
+
+    Raises
+    ------
+    ValueError
+        An unknown name.
+
+    Examples
+    --------
+    >>> from ppfctl.params.scenario import paper_scenario
+    >>> from ppfctl.params.presets import preset
+    >>> preset("paper")
+    {}
+    >>> scn = paper_scenario("random").with_overrides(preset("tuned"))
+    >>> scn.controller.k3 != paper_scenario("random").controller.k3
+    True
+    """
+    if name not in PRESETS:
+        raise ValueError(f"preset = {name!r} is invalid: must be one of "
+                         + ", ".join(repr(p) for p in PRESETS))
+    if PRESETS[name] is None:
+        return {}
+    from importlib import resources
+
+    text = resources.files("ppfctl").joinpath(PRESETS[name]).read_text()
+    return _params_record(text, name)
+
+
+def load_params(spec: str) -> dict:
+    """Overrides of ``--params``: a preset name or a ``params.json`` file.
+
+    Parameters
+    ----------
+    spec : str
+        ``"paper"``, ``"tuned"`` (:func:`preset`) or the path of a JSON file
+        with an ``"overrides"`` object, such as ``DIR/params.json`` of
+        ``ppfctl tune``.
+
+    Raises
+    ------
+    ValueError
+        A missing or unreadable file, bad JSON, or an override that is not a
+        valid parameter (the message names the file and the rule).
+    """
+    if spec in PRESETS:
+        return preset(spec)
+    if not os.path.isfile(spec):
+        raise ValueError(f"params = {spec!r} is invalid: must be "
+                         + ", ".join(repr(p) for p in PRESETS) + " or an existing file")
+    try:
+        with open(spec) as fh:
+            text = fh.read()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ValueError(f"params = {spec!r} is invalid: cannot read it ({exc})") from None
+    return _params_record(text, spec)
