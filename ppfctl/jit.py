@@ -86,7 +86,7 @@ def jit(func=None, *, inline=False, nogil=False):
       ``ZeroDivisionError``;
     * every callee is inlined (small kernels by LLVM, larger ones with
       ``inline=True``); code for rare cases is compiled out
-      (:data:`ppfctl.engine.driver.COMMON`);
+      (:data:`ppfctl.engine.contract.COMMON`);
     * no array is read for the last time inside an ``if`` that rejoins or
       next to a call (read parameters into locals first), no view is taken
       (``a[k]`` of a 2-D array, ``a[:]``) and no array variable is rebound.

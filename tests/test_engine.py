@@ -269,7 +269,7 @@ def test_timing_fields_documented():
 def test_jit_load_is_free_when_loaded():
     """ppfctl.jit.load compiles a signature once; the same types again cost nothing."""
     from ppfctl.jit import load
-    from ppfctl.engine.driver import funnel_ratio
+    from ppfctl.engine.rhs import funnel_ratio
 
     args = (0.0, np.zeros(12), np.array([0, 1], dtype=np.int64), np.zeros(40))
     load(funnel_ratio, *args)

@@ -196,7 +196,7 @@ def sine_road(t, p):
 def road_acceleration(t, zr_dot, kind, p):
     """Road acceleration :math:`\\ddot z_r` for the reading ``reference.base="road"``.
 
-    ``kind`` as :data:`ppfctl.engine.driver.ROAD_KINDS` (0 random, 1 bump, 2 sine);
+    ``kind`` as :data:`ppfctl.engine.rhs.ROAD_KINDS` (0 random, 1 bump, 2 sine);
     `p` the road's packed parameters. On the random road it is
     :math:`-a\\dot z_r`, the derivative of eq. (56) between the hold instants
     (the jumps of the held noise are impulses, which no reading of eq. (8) can

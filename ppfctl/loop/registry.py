@@ -106,7 +106,7 @@ class ControllerSpec:
     kernel : {"user", "zero", "proposed", "fac", "held"}
         What the compiled engine runs: a user's kernels through C callbacks
         (:mod:`ppfctl.loop.userkernels`), or a kernel built into the engine
-        (:data:`ppfctl.engine.driver.KERNELS`; the built-ins only).
+        (:data:`ppfctl.engine.rhs.KERNELS`; the built-ins only).
     block_params, pack, block, sampled_law : callable, optional
         The built-ins' own hooks: the block's ``params`` for a scenario, the
         packed vector from the loop's ``params``, the python-control block,
@@ -228,7 +228,7 @@ class ControllerSpec:
             return self.pack(params)
         if self.kernel != "user":
             return np.zeros(1)
-        from ..engine.driver import SIGNAL_CODES
+        from ..engine.rhs import SIGNAL_CODES
         from .userkernels import pack_user
 
         return pack_user([SIGNAL_CODES[m] for m in self.measurements],

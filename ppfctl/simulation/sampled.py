@@ -49,7 +49,10 @@ from typing import Callable
 import control
 import numpy as np
 
-from ..engine import driver as _ig
+from ..engine.contract import BREACH, NONFINITE, OK
+from ..engine.rhs import funnel_ratio
+from ..engine.driver import integrate, load_integrate
+from ..engine.contract import METHODS as METHOD_CODES
 from ..loop.closedloop import loop_params, output_labels, state_labels, wire
 from ..blocks.controllers.proposed import (H_F0, H_T0, H_U, held_block, held_force,
                                            held_params, pack_held, unpack_held)
@@ -180,7 +183,7 @@ def _default_stepper(scn, params, method, rtol, atol, h, h_max, max_steps,
     si = np.searchsorted(stops, ts - _TOL * max(1.0, T_end))
     jo = _interval_slices(t_out, ts, T_end)
     nout = len(output_labels(held, scn))
-    mcode = _ig.METHODS[method]
+    mcode = METHOD_CODES[method]
     hmax = math.inf if h_max is None else float(h_max)
     # a held loop is smooth on an interval: try it in one step first, unless
     # the lag's transient is shorter (an explicit step across it would miss it)
@@ -198,10 +201,10 @@ def _default_stepper(scn, params, method, rtol, atol, h, h_max, max_steps,
         args = (mcode, s, om, t_rec, X, float(rtol), float(atol), float(h0), hmax,
                 int(max(1, max_steps - used[0])), False, kinds, pp, pr, pc, pw, pd, nout)
         if load:
-            return _ig.load_integrate(*args)
-        T, Y, XS, status, t_event, _, _, _, _, counters = _ig.integrate(*args)
+            return load_integrate(*args)
+        T, Y, XS, status, t_event, _, _, _, _, counters = integrate(*args)
         used[0] += int(counters[0] + counters[1])
-        if status == _ig.OK:
+        if status == OK:
             return T[:-1], Y[:, :-1], XS[:, :-1], XS[:, -1].copy(), status, t_event, counters
         return T, Y, XS, None, status, t_event, counters
 
@@ -246,10 +249,10 @@ def _control_stepper(scn, method, rtol, atol, h_max, output_dt, ts):
         Y = np.atleast_2d(resp.outputs)
         XS = np.atleast_2d(resp.states)
         if not resp.success or not np.all(np.isfinite(XS)):
-            return (np.zeros(0), Y[:, :0], XS[:, :0], None, _ig.NONFINITE, t0,
+            return (np.zeros(0), Y[:, :0], XS[:, :0], None, NONFINITE, t0,
                     np.zeros(3, dtype=np.int64))
         return (np.asarray(resp.time)[keep], Y[:, keep], XS[:, keep], XS[:, -1].copy(),
-                _ig.OK, math.nan, np.zeros(3, dtype=np.int64))
+                OK, math.nan, np.zeros(3, dtype=np.int64))
 
     return t_out, step
 
@@ -373,30 +376,30 @@ def simulate_sampled(scn: Scenario, controller="proposed", *,
     held_c = np.zeros((n_samples, n_out - 1))
     held_w = np.zeros((n_samples, nw))
     n_rec = np.zeros(n_samples, dtype=np.int64)
-    worst, breach, status, t_event = 0.0, None, _ig.OK, math.nan
+    worst, breach, status, t_event = 0.0, None, OK, math.nan
     step_index = 0
     counters = np.zeros(3, dtype=np.int64)
     X_last = None
     n_done = 0
     t = float(ts[0])
     compile_s = (load_law(t, measured, w, dw) + step(0, X, held, load=True)
-                 + _jit_load(_ig.funnel_ratio, t, measured, kinds_c, pc)
+                 + _jit_load(funnel_ratio, t, measured, kinds_c, pc)
                  + _jit_load(held_force, t, held))
     with Stopwatch(compile_s) as timing:
         for k in range(n_samples):
             t = float(ts[k])
             measured[:4] = X[:4] + noise[k]
             measured[4:] = X[4:6]
-            r, idx = _ig.funnel_ratio(t, measured, kinds_c, pc)
+            r, idx = funnel_ratio(t, measured, kinds_c, pc)
             worst = max(worst, float(r))
             if r >= 1.0 and breach is None:
                 breach = {"signal": f"xi{idx}", "time": t}
                 if not clip:
-                    status, t_event, step_index = _ig.BREACH, t, idx
+                    status, t_event, step_index = BREACH, t, idx
                     break
             c = law(t, measured, w, dw)
             if not math.isfinite(c[0]):
-                status, t_event = _ig.NONFINITE, t
+                status, t_event = NONFINITE, t
                 break
             held[H_T0], held[H_F0] = t, held_force(t, held)  # F is continuous at t_k
             held[H_U] = c[0]
@@ -411,7 +414,7 @@ def simulate_sampled(scn: Scenario, controller="proposed", *,
                 held_w[k] = w
                 n_rec[k] = T.size
                 X_last = XS[:, -1]
-            if status != _ig.OK:
+            if status != OK:
                 break
             w += float(ts[k + 1] - t) * dw
             X = X_end
@@ -429,12 +432,12 @@ def simulate_sampled(scn: Scenario, controller="proposed", *,
         XS = np.vstack((Xh[:iw], np.repeat(held_w, n_rec, axis=0).T, Xh[iw:]))
     else:  # nothing simulated: the first sample is already outside a funnel
         Th, Y, XS = np.zeros(0), np.zeros((len(labels), 0)), np.zeros((len(slabels), 0))
-    if status == _ig.OK:
+    if status == OK:
         completed, message = True, "reached the end of the horizon"
     else:
         completed, message, report = stop_report(status, t_event, step_index, worst, scn,
                                                   X_last, False)
-        if status == _ig.BREACH:
+        if status == BREACH:
             message += " (at a sample, on the measured states)"
             breach = report
         elif report is not None:

@@ -24,7 +24,10 @@ from typing import Any, Mapping
 import control
 import numpy as np
 
-from ..engine import driver as _ig
+from ..engine.contract import BREACH, MAX_STEPS, OK, STEP_UNDERFLOW
+from ..engine.rhs import KERNELS, ROAD_KINDS, funnel_ratio
+from ..engine.driver import integrate, load_integrate
+from ..engine.contract import METHODS as METHOD_CODES
 from ..jit import load as _jit_load
 from ..loop.closedloop import closed_loop, loop_params, output_labels, state_labels
 from ..analysis.metrics import METRIC_NAMES, run_metrics
@@ -44,7 +47,7 @@ ENGINES = ("default", "control")
 #: What a run's cost is reported as (``SimulationResult.metrics``, summaries).
 TIMING_FIELDS = ("engine_time_s", "engine_cpu_time_s", "compile_time_s")
 #: Values of :func:`simulate`'s ``method``.
-METHODS = ("auto",) + tuple(_ig.METHODS)
+METHODS = ("auto",) + tuple(METHOD_CODES)
 #: SciPy's ``solve_ivp`` method behind each method ``engine="control"`` offers:
 #: both are the same Runge-Kutta pairs (Radau IIA order 5, Dormand-Prince 5(4)).
 SCIPY_METHODS = {"radau": "Radau", "dopri5": "RK45"}
@@ -269,8 +272,8 @@ def packed_loop(spec: ControllerSpec, scn: Scenario, params: dict) -> tuple:
     """The compiled engine's ``(kinds, pp, pr, pc, pw, pd)`` of a loop.
 
     From the loop's ``params`` (:func:`~ppfctl.loop.closedloop.loop_params`): the
-    road and controller kernel codes (:data:`ppfctl.engine.driver.ROAD_KINDS`,
-    :data:`~ppfctl.engine.driver.KERNELS`) and the packed vectors of the plant,
+    road and controller kernel codes (:data:`ppfctl.engine.rhs.ROAD_KINDS`,
+    :data:`~ppfctl.engine.rhs.KERNELS`) and the packed vectors of the plant,
     reference, controller (:meth:`~ppfctl.loop.registry.ControllerSpec.packed`),
     road and disturbance.
     """
@@ -279,7 +282,7 @@ def packed_loop(spec: ControllerSpec, scn: Scenario, params: dict) -> tuple:
     pc = spec.packed(scn, params)
     pw = np.asarray(params["road.p"], dtype=float)
     pd = np.asarray(params["disturbance.p"], dtype=float)
-    kinds = np.array([_ig.ROAD_KINDS[scn.road.kind], _ig.KERNELS[spec.kernel]],
+    kinds = np.array([ROAD_KINDS[scn.road.kind], KERNELS[spec.kernel]],
                      dtype=np.int64)
     return kinds, pp, pr, pc, pw, pd
 
@@ -317,12 +320,12 @@ def stop_report(status: int, t_event: float, step_index: int, worst: float, scn:
     `X_last` is the last recorded state (None: nothing recorded), `clip`
     whether the controller clips a breach.
     """
-    if status == _ig.OK:
+    if status == OK:
         return True, "reached the end of the horizon", None
-    if status == _ig.MAX_STEPS:
+    if status == MAX_STEPS:
         return False, f"stopped at t = {t_event:.6g} s: max_steps reached", None
     # a failing step with a funnel at (or within 0.1 % of) its wall is a breach
-    if status == _ig.BREACH or (step_index > 0 and worst >= 0.999 and not clip):
+    if status == BREACH or (step_index > 0 and worst >= 0.999 and not clip):
         sig = f"xi{step_index}"
         breach = {"signal": sig, "time": float(t_event)}
         if X_last is None:
@@ -336,7 +339,7 @@ def stop_report(status: int, t_event: float, step_index: int, worst: float, scn:
         return False, (f"reference left the domain of eq. (7): y1 = {y1:.6g} at "
                        f"t = {t_event:.6g} s, domain ({lo:.4g}, {hi:.4g})"), \
             {"signal": "y1", "time": float(t_event)}
-    what = "step size underflow" if status == _ig.STEP_UNDERFLOW else "non-finite state"
+    what = "step size underflow" if status == STEP_UNDERFLOW else "non-finite state"
     extra = (f"; xi{step_index} at {worst:.4f} of its bound" if step_index else "")
     return False, f"integration failed at t = {t_event:.6g} s: {what}{extra}", None
 
@@ -516,13 +519,13 @@ def _run(scenario, controller, *, speed_kmh=None, duration=None, seed=None, x0=N
     clip = spec.clips and scn.controller.on_breach == "clip"
     h0 = h if h is not None else (1e-4 if method == "dopri5" else 1e-5)
     hmax = math.inf if h_max is None else h_max
-    args = (_ig.METHODS[method], stops, seg, t_out, X0, float(rtol), float(atol), float(h0),
+    args = (METHOD_CODES[method], stops, seg, t_out, X0, float(rtol), float(atol), float(h0),
             float(hmax), int(max_steps), clip, kinds, pp, pr, pc, pw, pd, len(labels))
     callbacks, compile_s = spec.callbacks()
-    compile_s += _ig.load_integrate(*args, callbacks=callbacks)
+    compile_s += load_integrate(*args, callbacks=callbacks)
     with Stopwatch(compile_s) as timing:
         T, Y, XS, status, t_event, step_index, breach_t, breach_step, worst, counters = \
-            _ig.integrate(*args, callbacks=callbacks)
+            integrate(*args, callbacks=callbacks)
     X_last = XS[:, -1] if XS.shape[1] else None
     completed, message, breach = stop_report(status, t_event, step_index, worst,
                                              scn, X_last, clip)
@@ -605,7 +608,7 @@ def _simulate_control(scn, spec, X0, labels, slabels, method, rtol, atol,
         calls = []  # (|g|, t, step) of every evaluation: the root is the event
 
         def wall(t, x):
-            r, i = _ig.funnel_ratio(float(t), np.asarray(x, dtype=float), kinds, pc)
+            r, i = funnel_ratio(float(t), np.asarray(x, dtype=float), kinds, pc)
             g = 1.0 - float(r) if math.isfinite(r) else -1.0
             calls.append((abs(g), float(t), i))
             return g
@@ -618,7 +621,7 @@ def _simulate_control(scn, spec, X0, labels, slabels, method, rtol, atol,
     sys.dynamics(0.0, X0, np.zeros(sys.ninputs))
     sys.output(0.0, X0, np.zeros(sys.ninputs))
     if stop_at_wall:
-        _jit_load(_ig.funnel_ratio, 0.0, X0, kinds, pc)
+        _jit_load(funnel_ratio, 0.0, X0, kinds, pc)
     timing = Stopwatch(time.perf_counter() - t0)
     with timing, np.errstate(invalid="ignore", divide="ignore"):
         try:
