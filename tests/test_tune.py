@@ -16,8 +16,10 @@ from ppfctl.cli.app import main
 from ppfctl.params.presets import load_params, preset
 from ppfctl.params.scenario import paper_scenario
 from ppfctl.studies.sweep import run_one
-from ppfctl.studies.tune.search import (CONSTRAINTS, SPACE, XI0, Limits, RunLog, SearchSpace,
-                                        TuneProblem, assess, decode, encode, prescreen, tune)
+from ppfctl.studies.tune.objective import (CONSTRAINTS, Limits, RunLog, TuneProblem, assess,
+                                           prescreen)
+from ppfctl.studies.tune.space import SPACE, XI0, SearchSpace, decode, encode
+from ppfctl.studies.tune.search import tune
 from ppfctl.analysis.verify import initial_conditions
 
 VALUES = dict(K1=10.0, K2=1e3, K3=1e4, w1=0.05, w2=10.0, w3=100.0, r=2.0, l=1.5)

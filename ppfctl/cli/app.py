@@ -549,9 +549,10 @@ def _cmd_degrade(args) -> int:
 
 
 def _problem_from(args):
-    """The :class:`~ppfctl.studies.tune.search.TuneProblem` of ``ppfctl tune``'s flags (checked)."""
+    """The :class:`~ppfctl.studies.tune.objective.TuneProblem` of ``ppfctl tune``'s flags (checked)."""
     from ..studies.sweep import parse_range
-    from ..studies.tune.search import Limits, SearchSpace, TuneProblem
+    from ..studies.tune.objective import Limits, TuneProblem
+    from ..studies.tune.space import SearchSpace
 
     roads = tuple(r.strip() for r in args.scenario.split(",") if r.strip())
     speeds = parse_range(args.speeds, "--speeds") if args.speeds else None

@@ -393,12 +393,12 @@ def plot_tradeoff(candidates: Sequence, best, problem,
 
     Parameters
     ----------
-    candidates : sequence of ppfctl.studies.tune.search.Candidate
+    candidates : sequence of ppfctl.studies.tune.objective.Candidate
         Every evaluated candidate; those filtered before simulation (unstable
         at rest) have no runs and are counted in the legend only.
-    best : ppfctl.studies.tune.search.Candidate
+    best : ppfctl.studies.tune.objective.Candidate
         The chosen set (star).
-    problem : ppfctl.studies.tune.search.TuneProblem
+    problem : ppfctl.studies.tune.objective.TuneProblem
         For the limit line, the metric and the road shown (the fastest speed of
         the first road: the seed-mean metric there).
     path : path-like, optional

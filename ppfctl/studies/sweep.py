@@ -35,6 +35,7 @@ from ..loop.registry import controller_names, get_controller
 from ..analysis.metrics import METRIC_NAMES
 from ..params.scenario import SCENARIOS, paper_scenario
 from ..simulation.simulate import TIMING_FIELDS
+from .records import drop_partial_line
 
 __all__ = ["SweepGrid", "parse_range", "run_one", "run_batch", "sweep",
            "RESULT_METRICS", "read_results"]
@@ -352,14 +353,6 @@ def _hold_after() -> int | None:
     return n
 
 
-def _repair(path: str) -> None:
-    """Drop a partial last line left by a killed writer."""
-    with open(path, "rb+") as fh:
-        data = fh.read()
-        if data and not data.endswith(b"\n"):
-            fh.truncate(data.rfind(b"\n") + 1)
-
-
 def read_results(out_dir: str | os.PathLike) -> list[dict]:
     """Rows of ``DIR/results.csv`` (numbers parsed), one per finished run."""
     path = os.path.join(os.fspath(out_dir), "results.csv")
@@ -446,7 +439,7 @@ def sweep(grid: SweepGrid, out_dir: str | os.PathLike, *, workers: int | None = 
                          "not a ppfctl sweep folder")
     columns = grid.columns()
     if os.path.exists(res_path):
-        _repair(res_path)
+        drop_partial_line(res_path)
         with open(res_path, newline="") as fh:
             header = next(csv.reader(fh), None)
         if header is not None and header != columns:
