@@ -41,7 +41,7 @@ def test_compare_status(paper, ours, reason, status):
 
 def test_readings_grid_smoke():
     """Every reading runs (short horizon) and reports its outcome per speed."""
-    from ppfctl.studies.reproduce.tables import READINGS, readings_table
+    from ppfctl.studies.reproduce.readings import READINGS, readings_table
     rows = readings_table(READINGS[:2], duration=0.3)
     assert [r["reading"] for r in rows] == [READINGS[0][0]] * 4 + [READINGS[1][0]] * 4
     for r in rows:
@@ -58,8 +58,10 @@ def test_every_reproduce_target_smoke(tmp_path):
     produced with the right shape, statuses and files; the progress plan is exact."""
     import json
 
-    from ppfctl.studies.reproduce.tables import (FAC_GRID, FIG6_MASSES, GAIN_SCALES, READINGS,
-                                                 TARGETS, plan, reproduce)
+    from ppfctl.studies.reproduce.readings import FAC_GRID, GAIN_SCALES, READINGS
+    from ppfctl.studies.reproduce.figures import FIG6_MASSES
+    from ppfctl.studies.reproduce import TARGETS
+    from ppfctl.studies.reproduce.report import plan, reproduce
 
     steps = []
     docs = tmp_path / "docs"
@@ -105,7 +107,7 @@ def test_every_reproduce_target_smoke(tmp_path):
 
 
 def test_reproduce_rejects_bad_targets(tmp_path):
-    from ppfctl.studies.reproduce.tables import reproduce
+    from ppfctl.studies.reproduce.report import reproduce
 
     with pytest.raises(ValueError, match="target 'fig9' is invalid"):
         reproduce(["fig9"], tmp_path / "x")
@@ -129,7 +131,7 @@ def test_reproduce_parallel_equals_serial(tmp_path):
     Table 4's values, which are times)."""
     import json
 
-    from ppfctl.studies.reproduce.tables import reproduce
+    from ppfctl.studies.reproduce.report import reproduce
 
     targets = ["table3", "table4", "fig6", "fig7"]
     out = {}
@@ -148,7 +150,7 @@ def test_reproduce_parallel_equals_serial(tmp_path):
 def test_reproduce_reports_compile_time_and_engine_time(tmp_path):
     """Table 4's rows carry the engine's wall time beside its CPU time (``ours``); the
     compile/load of each controller's engine is reported apart, and a worker starts warm."""
-    from ppfctl.studies.reproduce.tables import reproduce
+    from ppfctl.studies.reproduce.report import reproduce
 
     res = reproduce(["table4"], tmp_path, seeds=1, duration=0.2, workers=1)
     assert set(res["compile_time_s"]) == {"passive", "proposed", "fac"}
@@ -160,7 +162,7 @@ def test_reproduce_reports_compile_time_and_engine_time(tmp_path):
 
 def test_run_record_keeps_only_the_signals_asked_for():
     """A cached run holds its outcome and the named signals, not the whole response."""
-    from ppfctl.studies.reproduce.tables import RunCache
+    from ppfctl.studies.reproduce.runs import RunCache
 
     runs = RunCache(duration=0.1)
     rec = runs.get("random", "passive", signals=("zs_ddot",))

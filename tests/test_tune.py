@@ -322,7 +322,7 @@ def test_params_set_wins_over_params(capsys):
 
 
 def test_run_cache_applies_params_to_the_proposed_runs_only():
-    from ppfctl.studies.reproduce.tables import RunCache
+    from ppfctl.studies.reproduce.runs import RunCache
 
     runs = RunCache(duration=0.1, params=preset("tuned"))
     assert runs.get("random", "proposed").scenario.controller.k3 == \

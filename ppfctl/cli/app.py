@@ -17,7 +17,7 @@ import os
 import sys
 from typing import Sequence
 
-from ..studies.reproduce.tables import TARGETS as REPRODUCE_TARGETS
+from ..studies.reproduce import TARGETS as REPRODUCE_TARGETS
 
 __all__ = ["main", "build_parser"]
 
@@ -492,7 +492,7 @@ def _cmd_verify(args) -> int:
 def _cmd_reproduce(args) -> int:
     from tqdm import tqdm
 
-    from ..studies.reproduce.tables import plan, reproduce
+    from ..studies.reproduce.report import plan, reproduce
 
     targets = list(args.targets)
     unknown = [t for t in targets if t not in REPRODUCE_TARGETS + ("all",)]

@@ -326,7 +326,7 @@ class FACParams:
     times the spacing), product inference over all ``n_sets**2`` rules and
     centre-average defuzzification, so :math:`\\phi` is a partition of unity.
     The default gains are the best feasible candidate of the grid
-    :data:`ppfctl.studies.reproduce.tables.FAC_GRID` on a tuning road (seed 1, not the
+    :data:`ppfctl.studies.reproduce.readings.FAC_GRID` on a tuning road (seed 1, not the
     reported seed 0); ``ppfctl reproduce fac`` shows the grid and how the
     comparison moves with the rule count and the gains.
     The adaptive law uses the sign that makes :math:`\\dot V \\le 0` for eq. (40)
@@ -353,7 +353,7 @@ class FACParams:
         :math:`\\chi` of eq. (41) depends.
     """
 
-    # the best feasible candidate of ppfctl.studies.reproduce.tables.FAC_GRID (`ppfctl
+    # the best feasible candidate of ppfctl.studies.reproduce.readings.FAC_GRID (`ppfctl
     # reproduce fac` reports it and checks these defaults against it)
     lambda1: float = 3.0
     lambda2: float = 1e4

@@ -129,7 +129,7 @@ def plot_mass_sweep(rows: Sequence[dict], path: str | os.PathLike | None = None,
     Parameters
     ----------
     rows : sequence of dict
-        :func:`ppfctl.studies.reproduce.tables.mass_sweep`'s rows (``m_s`` and one RMS per
+        :func:`ppfctl.studies.reproduce.figures.mass_sweep`'s rows (``m_s`` and one RMS per
         controller, with ``<controller>_completed``).
     path : path-like, optional
         PNG file to write.

@@ -1,0 +1,79 @@
+"""The figures of Sec. 4 (Figs. 4-8): the runs each draws and the mass sweep of
+Fig. 6.
+"""
+from __future__ import annotations
+
+import functools
+import os
+from typing import Any, Callable, Iterable
+
+from .runs import RunCache
+from .tables import _run_record
+
+__all__ = ["mass_sweep"]
+
+
+# --------------------------------------------------------------------------
+# Figures
+# --------------------------------------------------------------------------
+#: Sprung masses of Fig. 6 [kg] (controllers keep the nominal 240 kg).
+FIG6_MASSES = tuple(range(210, 271, 10))
+_CONTROLLERS3 = ("passive", "fac", "proposed")
+
+
+def mass_sweep(runs: RunCache, masses: Iterable[float] = FIG6_MASSES,
+               speed_kmh: float = 100.0, seed: int = 0) -> list[dict]:
+    """Fig. 6: RMS acceleration vs the plant's sprung mass, controllers at 240 kg."""
+    rows = []
+    for m in masses:
+        row = {"m_s": m}
+        for ctrl in _CONTROLLERS3:
+            ov = {"plant.m_s": float(m), "controller.m_s_nominal": 240.0}
+            r = runs.get("random", ctrl, speed_kmh, seed, False, ov)
+            row[ctrl] = r.metrics["rms_acc"]
+            row[f"{ctrl}_completed"] = r.completed
+        rows.append(row)
+    return rows
+
+
+#: The signals each figure draws (kept in its runs' records).
+_FIGURE_SIGNALS = {"fig4": ("zs_ddot",), "fig5": ("tyre_load_ratio", "z1"),
+                   "fig7": ("x1", "x2", "y1", "z1"), "fig8": ("x1", "x2", "y1", "z1")}
+
+
+def _figures(target: str, runs: RunCache, out_dir: str, seed: int
+             ) -> tuple[str, Any, Callable[[], Any]]:
+    """One figure target: the PNG's name, its data for the JSON and the call
+    that draws it (a picklable partial, for a worker process)."""
+    from ...plotting import runs as plotting
+
+    path = os.path.join(out_dir, f"{target}.png")
+    signals = _FIGURE_SIGNALS.get(target, ())
+    if target in ("fig4", "fig5"):
+        res = [runs.get("random", c, 100.0, seed, signals=signals) for c in _CONTROLLERS3]
+        panels = (("zs_ddot", "sprung acc. [m/s$^2$]"),) if target == "fig4" else \
+            (("tyre_load_ratio", "tyre-load ratio"), ("z1", "deflection $z_1$ [m]"))
+        title = ("Fig. 4: sprung-mass acceleration, 100 km/h" if target == "fig4" else
+                 "Fig. 5: tyre-load ratio and suspension deflection, 100 km/h")
+        data = [{"controller": r.controller} | _run_record(r) for r in res]
+        draw = functools.partial(plotting.plot_runs, res, list(_CONTROLLERS3), path,
+                                 title=title, panels=panels)
+    elif target == "fig6":
+        data = mass_sweep(runs, seed=seed)
+        draw = functools.partial(plotting.plot_mass_sweep, data, path)
+    else:
+        road = "bump" if target == "fig7" else "sine"
+        cases = [("passive", {}, "passive"), ("fac", {}, "FAC"),
+                 ("proposed", {}, "proposed (printed set)"),
+                 ("proposed", {"controller.ppf2.rho0": 2.0}, "proposed, ρ20 = 2 (IC holds)")]
+        res = [runs.get(road, c, overrides=ov, signals=signals) for c, ov, _ in cases]
+        data = [{"case": lab} | _run_record(r) for (_, _, lab), r in zip(cases, res)]
+        draw = functools.partial(plotting.plot_tracking, res, [lab for _, _, lab in cases],
+                                 path, title=f"Fig. {target[-1]}: {road} road")
+    return path, data, draw
+
+
+def _draw(spec: dict) -> dict:
+    """Draw one figure of :func:`_figures` (a worker's task)."""
+    spec["draw"]()
+    return {}
