@@ -6,9 +6,9 @@
 
 For a fixed LQR weighting (``--design``: a point of the frontier near an RMS
 tyre-load ratio of 0.2 at 100 km/h, or its knee) it simulates the cancelling law on the nonlinear
-car with python-control (``ppfctl.analysis.frontier.lqr_response``, slow: minutes per
+car with python-control (``ppfctl.analysis.lqr.lqr_response``, slow: minutes per
 50 s run) and prints, per speed, the mean over seeds of each RMS value beside
-:func:`ppfctl.analysis.frontier.covariance_metrics`, and the same for the passive car
+:func:`ppfctl.analysis.covariance.covariance_metrics`, and the same for the passive car
 (the default engine; the passive car is nonlinear, the analysis linear).
 Also prints the frontier's reductions at RMS tyre-load ratios 0.15 and 0.20
 and at its knee. Accuracy, not timing: the numbers go to the report.
@@ -18,7 +18,9 @@ import argparse
 import numpy as np
 
 import ppfctl
-from ppfctl.analysis import frontier as fr
+from ppfctl.analysis.covariance import covariance_metrics
+from ppfctl.analysis.frontier import frontier, frontier_at, knee
+from ppfctl.analysis.lqr import lqr_design, lqr_response
 from ppfctl.analysis.metrics import rms
 from ppfctl.params.scenario import paper_scenario
 
@@ -33,15 +35,15 @@ def fronts(speeds):
     print("| speed | passive RMS acc (held / white) | red. @ tyre 0.15 | red. @ 0.20 "
           "| knee: tyre, red. |")
     print("|---:|---:|---:|---:|---|")
-    for v, f in fr.frontier(paper_scenario("random"), speeds=speeds).items():
-        white = fr.covariance_metrics(paper_scenario("random", speed_kmh=v), noise="white")
+    for v, f in frontier(paper_scenario("random"), speeds=speeds).items():
+        white = covariance_metrics(paper_scenario("random", speed_kmh=v), noise="white")
         cells = []
         for x in (0.15, 0.20):
             try:
-                cells.append(f"{100 * f.reduction(fr.frontier_at(f, x)):.1f} %")
+                cells.append(f"{100 * f.reduction(frontier_at(f, x)):.1f} %")
             except ValueError:
                 cells.append("outside the front")
-        k = fr.knee(f)
+        k = knee(f)
         print(f"| {v:g} | {f.passive['rms_acc']:.4f} / {white['rms_acc']:.4f} | "
               f"{cells[0]} | {cells[1]} | {f.rms_tyre[k]:.3f}, "
               f"{100 * f.reduction(f.rms_acc[k]):.1f} % |")
@@ -57,12 +59,12 @@ def check(speeds, seeds, duration, weights):
     print("|---:|---|---:|---:|---:|---:|---:|")
     for v in speeds:
         scn = paper_scenario("random", speed_kmh=v)
-        d = fr.lqr_design(scn, cancel=True, **weights)
-        ana = fr.covariance_metrics(scn, d)
-        rest = fr.covariance_metrics(scn, d, horizon=duration)
+        d = lqr_design(scn, cancel=True, **weights)
+        ana = covariance_metrics(scn, d)
+        rest = covariance_metrics(scn, d, horizon=duration)
         sims = {k: [] for k in SIM_KEYS}
         for s in seeds:
-            r = fr.lqr_response(scn.with_overrides({"road.seed": s}), d, duration=duration)
+            r = lqr_response(scn.with_overrides({"road.seed": s}), d, duration=duration)
             for k, name in SIM_KEYS.items():
                 sims[k].append(rms(r.outputs[r.output_labels.index(name)], r.time))
             print(f"  seed {s} at {v:g} km/h: " + ", ".join(
@@ -72,10 +74,10 @@ def check(speeds, seeds, duration, weights):
             print(f"| {v:g} | {k} | {ana[k]:.4g} | {rest[k]:.4g} | {m:.4g} | "
                   f"{100 * (m / ana[k] - 1):+.1f} % | {100 * (m / rest[k] - 1):+.1f} % |",
                   flush=True)
-        pas = fr.covariance_metrics(scn)
+        pas = covariance_metrics(scn)
         sim_p = np.mean([ppfctl.simulate("random", "passive", speed_kmh=v, seed=s,
                                          duration=duration).metrics["rms_acc"] for s in seeds])
-        pas_rest = fr.covariance_metrics(scn, horizon=duration)
+        pas_rest = covariance_metrics(scn, horizon=duration)
         print(f"| {v:g} | passive rms_acc | {pas['rms_acc']:.4g} | {pas_rest['rms_acc']:.4g} | "
               f"{sim_p:.4g} | {100 * (sim_p / pas['rms_acc'] - 1):+.1f} % | "
               f"{100 * (sim_p / pas_rest['rms_acc'] - 1):+.1f} % |", flush=True)

@@ -8,7 +8,10 @@ import scipy.signal
 from numpy.testing import assert_allclose
 
 import ppfctl
-from ppfctl.analysis import frontier as fr
+from ppfctl.analysis.covariance import covariance_metrics, output_psd
+from ppfctl.analysis.frontier import frontier, frontier_at, knee
+from ppfctl.analysis.lqr import (LQRDesign, RiccatiError, linearised_plant, lqr_design, lqr_force,
+                                lqr_response, passive_design)
 from ppfctl.params.roads import BumpRoad
 from ppfctl.params.scenario import paper_scenario
 from ppfctl.blocks.roads import road_noise
@@ -19,12 +22,12 @@ WEIGHTS = {"q_acc": 1.0, "q_tyre": 0.0316, "q_defl": 0.1, "r_force": 1e-3}
 
 @pytest.fixture(scope="module")
 def design():
-    return fr.lqr_design(SCN, **WEIGHTS)
+    return lqr_design(SCN, **WEIGHTS)
 
 
 def test_linearised_plant_is_eq_2_at_rest():
     p = SCN.plant
-    lin = fr.linearised_plant(p)
+    lin = linearised_plant(p)
     assert_allclose(lin.A[1], [-p.k_s1 / p.m_s, -p.c_s1 / p.m_s, p.k_s1 / p.m_s,
                                p.c_s1 / p.m_s], rtol=1e-6)
     assert_allclose(lin.A[3, 2], -(p.k_s1 + p.k_t) / p.m_u, rtol=1e-6)
@@ -52,7 +55,7 @@ def _linear_loop(design):
     """The linear loop assembled with control.interconnect, independently of the module."""
     a, b = 2 * math.pi * SCN.road.n_z * SCN.road.speed, \
         2 * math.pi * SCN.road.n0 * math.sqrt(SCN.road.G_z_n0 * SCN.road.speed)
-    car = fr.linearised_plant(SCN.plant)
+    car = linearised_plant(SCN.plant)
     car.name = "plant"
     road = control.ss([[-a]], [[b]], [[1.0], [-a]], [[0.0], [b]], inputs=["omega"],
                       outputs=["zr", "zr_dot"], states=["zr"], name="road")
@@ -67,7 +70,7 @@ def _linear_loop(design):
 @pytest.mark.parametrize("which", ["passive", "lqr"])
 def test_covariance_matches_monte_carlo_of_the_linear_loop(which, design):
     """Held samples through the linear loop (scipy's ZOH lsim): RMS within a few %."""
-    d = fr.passive_design(SCN) if which == "passive" else design
+    d = passive_design(SCN) if which == "passive" else design
     loop = _linear_loop(d)
     hold, sub, duration = SCN.road.hold_time, 4, 600.0
     omega = road_noise(SCN.road, duration)[:int(duration / hold)]
@@ -77,7 +80,7 @@ def test_covariance_matches_monte_carlo_of_the_linear_loop(which, design):
     _, y, _ = scipy.signal.lsim((loop.A, loop.B, loop.C, loop.D), U, t, interp=False)
     keep = t > 20.0  # the wheel and body modes' start-up, not the road's slow mode
     sim = np.sqrt(np.mean(y[keep] ** 2, axis=0))
-    ana = fr.covariance_metrics(SCN, d)
+    ana = covariance_metrics(SCN, d)
     assert_allclose(sim[:2], [ana["rms_acc"], ana["rms_tyre_load_ratio"]], rtol=0.04)
     if which == "passive":
         assert_allclose(sim[2], ana["rms_deflection"], rtol=0.04)
@@ -87,12 +90,12 @@ def test_held_spectrum_integrates_to_the_exact_covariance(design):
     """The time-domain formula is the sinc^2 spectrum's integral; white is larger."""
     f = np.concatenate([np.linspace(0, 200, 200_001), np.linspace(200, 5000, 200_001)[1:]])
     for d in (None, design):
-        psd = fr.output_psd(SCN, d, f)
-        held = fr.covariance_metrics(SCN, d)
-        white = fr.covariance_metrics(SCN, d, noise="white")
+        psd = output_psd(SCN, d, f)
+        held = covariance_metrics(SCN, d)
+        white = covariance_metrics(SCN, d, noise="white")
         assert math.sqrt(np.trapezoid(psd, f)) == pytest.approx(held["rms_acc"], rel=2e-3)
-        white_psd = fr.output_psd(SCN, d, f[f <= 200], noise="white")
-        assert np.all(white_psd >= fr.output_psd(SCN, d, f[f <= 200]))
+        white_psd = output_psd(SCN, d, f[f <= 200], noise="white")
+        assert np.all(white_psd >= output_psd(SCN, d, f[f <= 200]))
         for k in ("rms_acc", "rms_tyre_load_ratio", "rms_deflection"):
             assert held[k] < white[k]
         assert held["rms_acc"] / white["rms_acc"] > 0.9
@@ -102,9 +105,9 @@ def test_finite_horizon_from_rest(design):
     """From rest the road's slow mode (1/a = 57 s) is far from stationary after 50 s:
     little change for the accelerations, a large one for the deflection of a design
     that feeds back absolute positions; a long horizon tends to the stationary value."""
-    stat = fr.covariance_metrics(SCN, design)
-    short = fr.covariance_metrics(SCN, design, horizon=50.0)
-    long = fr.covariance_metrics(SCN, design, horizon=5000.0)
+    stat = covariance_metrics(SCN, design)
+    short = covariance_metrics(SCN, design, horizon=50.0)
+    long = covariance_metrics(SCN, design, horizon=5000.0)
     assert short["rms_acc"] == pytest.approx(stat["rms_acc"], rel=0.01)
     assert short["rms_deflection"] < 0.9 * stat["rms_deflection"]
     assert short["rms_deflection"] < long["rms_deflection"] < stat["rms_deflection"]
@@ -114,7 +117,7 @@ def test_finite_horizon_from_rest(design):
 def test_passive_analytic_against_the_simulated_nonlinear_car():
     """The linearised passive car's RMS acceleration is within 3 % of the nonlinear
     simulation's mean over three 50 s roads."""
-    ana = fr.covariance_metrics(SCN)
+    ana = covariance_metrics(SCN)
     sim = np.mean([ppfctl.simulate("random", "passive", seed=s).metrics["rms_acc"]
                    for s in (0, 1, 2)])
     assert sim == pytest.approx(ana["rms_acc"], rel=0.03)
@@ -123,13 +126,13 @@ def test_passive_analytic_against_the_simulated_nonlinear_car():
 def test_zero_force_weight_is_the_limit_of_small_weights():
     """r_force = 0 is allowed (the acceleration's weight keeps R > 0) and is the
     limit r_force -> 0; a large r_force with q_acc = 0 gives back the passive car."""
-    k0 = fr.lqr_design(SCN, **{**WEIGHTS, "r_force": 0.0}).K
-    k_small = fr.lqr_design(SCN, **{**WEIGHTS, "r_force": 1e-9}).K
+    k0 = lqr_design(SCN, **{**WEIGHTS, "r_force": 0.0}).K
+    k_small = lqr_design(SCN, **{**WEIGHTS, "r_force": 1e-9}).K
     assert_allclose(k_small, k0, rtol=1e-5)
-    heavy = fr.lqr_design(SCN, q_acc=0.0, q_tyre=1.0, q_defl=1.0, r_force=1e9)
+    heavy = lqr_design(SCN, q_acc=0.0, q_tyre=1.0, q_defl=1.0, r_force=1e9)
     assert np.max(np.abs(heavy.K)) < 1.0
-    assert_allclose(list(fr.covariance_metrics(SCN, heavy).values())[:3],
-                    list(fr.covariance_metrics(SCN).values())[:3], rtol=1e-3)
+    assert_allclose(list(covariance_metrics(SCN, heavy).values())[:3],
+                    list(covariance_metrics(SCN).values())[:3], rtol=1e-3)
 
 
 def test_full_information_bound_beats_the_plant_state_design():
@@ -137,21 +140,21 @@ def test_full_information_bound_beats_the_plant_state_design():
     p = SCN.plant
 
     def cost(d):
-        m = fr.covariance_metrics(SCN, d, noise="white")
+        m = covariance_metrics(SCN, d, noise="white")
         return (WEIGHTS["q_acc"] * m["rms_acc"] ** 2
                 + WEIGHTS["q_tyre"] * m["rms_tyre_load_ratio"] ** 2
                 + WEIGHTS["q_defl"] * (m["rms_deflection"] / p.z_max) ** 2
                 + WEIGHTS["r_force"] * (m["rms_force"] / (p.m_s * p.g)) ** 2)
 
-    plant = fr.lqr_design(SCN, **WEIGHTS)
-    full = fr.lqr_design(SCN, **WEIGHTS, measured="full")
+    plant = lqr_design(SCN, **WEIGHTS)
+    full = lqr_design(SCN, **WEIGHTS, measured="full")
     assert full.states[-1] == "zr"
     assert cost(full) < cost(plant)
 
 
 @pytest.fixture(scope="module")
 def front():
-    return fr.frontier(SCN, speeds=(100.0,), n_points=8)[100.0]
+    return frontier(SCN, speeds=(100.0,), n_points=8)[100.0]
 
 
 def test_frontier_is_pareto_and_within_limits(front):
@@ -159,29 +162,29 @@ def test_frontier_is_pareto_and_within_limits(front):
     assert np.all(np.diff(front.rms_acc) < 0)
     assert np.all(front.rms_deflection <= SCN.plant.z_max / 3)
     assert np.all(front.rms_force <= SCN.plant.m_s * SCN.plant.g / 4)
-    assert front.passive == fr.covariance_metrics(SCN)
+    assert front.passive == covariance_metrics(SCN)
     # no point of the front is dominated by a design of the sweep
     for w, acc, tyre in zip(front.weights, front.rms_acc, front.rms_tyre):
-        m = fr.covariance_metrics(SCN, fr.lqr_design(SCN, **w))
+        m = covariance_metrics(SCN, lqr_design(SCN, **w))
         assert_allclose([m["rms_acc"], m["rms_tyre_load_ratio"]], [acc, tyre], rtol=1e-9)
-    k = fr.knee(front)
+    k = knee(front)
     assert 0 < k < len(front.rms_acc) - 1
 
 
 def test_frontier_at_interpolates_and_checks_its_range(front):
     mid = 0.5 * (front.rms_tyre[0] + front.rms_tyre[1])
-    assert fr.frontier_at(front, front.rms_tyre[1]) == pytest.approx(front.rms_acc[1])
-    assert front.rms_acc[1] < fr.frontier_at(front, mid) < front.rms_acc[0]
+    assert frontier_at(front, front.rms_tyre[1]) == pytest.approx(front.rms_acc[1])
+    assert front.rms_acc[1] < frontier_at(front, mid) < front.rms_acc[0]
     with pytest.raises(ValueError, match="rms_tyre = 10.0 is invalid: must be within"):
-        fr.frontier_at(front, 10.0)
+        frontier_at(front, 10.0)
 
 
 def test_tighter_limits_give_a_front_no_better():
-    loose = fr.frontier(SCN, speeds=(100.0,), n_points=6)[100.0]
-    tight = fr.frontier(SCN, speeds=(100.0,), n_points=6, deflection_limit=0.01)[100.0]
+    loose = frontier(SCN, speeds=(100.0,), n_points=6)[100.0]
+    tight = frontier(SCN, speeds=(100.0,), n_points=6, deflection_limit=0.01)[100.0]
     x = np.linspace(max(loose.rms_tyre[0], tight.rms_tyre[0]),
                     min(loose.rms_tyre[-1], tight.rms_tyre[-1]), 5)
-    assert all(fr.frontier_at(tight, v) >= fr.frontier_at(loose, v) - 1e-12 for v in x)
+    assert all(frontier_at(tight, v) >= frontier_at(loose, v) - 1e-12 for v in x)
     assert np.all(tight.rms_deflection <= 0.01)
 
 
@@ -195,29 +198,29 @@ def test_tighter_limits_give_a_front_no_better():
 ])
 def test_invalid_design_raises(kwargs, message):
     with pytest.raises(ValueError, match=message.replace("(", r"\(").replace(")", r"\)")):
-        fr.lqr_design(SCN, **kwargs)
+        lqr_design(SCN, **kwargs)
 
 
 def test_unsolvable_riccati_is_a_clear_error():
     """Full information without a deflection weight: the road's translation mode
     is left free, and control.lqr's failure names the weights."""
-    with pytest.raises(fr.RiccatiError, match="q_defl = 0.0.*the Riccati equation cannot"):
-        fr.lqr_design(SCN, q_tyre=1.0, q_defl=0.0, measured="full")
+    with pytest.raises(RiccatiError, match="q_defl = 0.0.*the Riccati equation cannot"):
+        lqr_design(SCN, q_tyre=1.0, q_defl=0.0, measured="full")
 
 
 @pytest.mark.parametrize("call, message", [
-    (lambda: fr.covariance_metrics(SCN, noise="pink"), "noise = 'pink' is invalid"),
-    (lambda: fr.output_psd(SCN, None, [1.0], output="vdv"), "output = 'vdv' is invalid"),
-    (lambda: fr.covariance_metrics(SCN, horizon=0.001), "horizon = 0.001 is invalid"),
-    (lambda: fr.covariance_metrics(SCN, noise="white", horizon=50.0),
+    (lambda: covariance_metrics(SCN, noise="pink"), "noise = 'pink' is invalid"),
+    (lambda: output_psd(SCN, None, [1.0], output="vdv"), "output = 'vdv' is invalid"),
+    (lambda: covariance_metrics(SCN, horizon=0.001), "horizon = 0.001 is invalid"),
+    (lambda: covariance_metrics(SCN, noise="white", horizon=50.0),
      "a finite horizon needs noise = 'held'"),
-    (lambda: fr.covariance_metrics(paper_scenario("random", road=BumpRoad())),
+    (lambda: covariance_metrics(paper_scenario("random", road=BumpRoad())),
      "must be a RandomRoad"),
-    (lambda: fr.frontier(SCN, n_points=1), "n_points = 1 is invalid"),
-    (lambda: fr.frontier(SCN, deflection_limit=-1.0), "deflection_limit = -1.0 is invalid"),
-    (lambda: fr.frontier(SCN, q_tyre_range=(1.0, 0.1)), "q_tyre_range"),
-    (lambda: fr.frontier(SCN, q_defl_values=(-1.0,)), "q_defl_values = -1.0 is invalid"),
-    (lambda: fr.frontier(SCN, speeds=(100.0,), n_points=2, force_limit=1e-6),
+    (lambda: frontier(SCN, n_points=1), "n_points = 1 is invalid"),
+    (lambda: frontier(SCN, deflection_limit=-1.0), "deflection_limit = -1.0 is invalid"),
+    (lambda: frontier(SCN, q_tyre_range=(1.0, 0.1)), "q_tyre_range"),
+    (lambda: frontier(SCN, q_defl_values=(-1.0,)), "q_defl_values = -1.0 is invalid"),
+    (lambda: frontier(SCN, speeds=(100.0,), n_points=2, force_limit=1e-6),
      "no design at 100.0 km/h"),
 ])
 def test_invalid_analysis_raises(call, message):
@@ -226,10 +229,10 @@ def test_invalid_analysis_raises(call, message):
 
 
 def test_unstable_design_is_rejected(design):
-    bad = fr.LQRDesign(K=-10 * np.abs(design.K), states=design.states, weights={},
+    bad = LQRDesign(K=-10 * np.abs(design.K), states=design.states, weights={},
                        A=design.A, B=design.B)
     with pytest.raises(ValueError, match="not stable"):
-        fr.covariance_metrics(SCN, bad)
+        covariance_metrics(SCN, bad)
 
 
 def test_lqr_force_cancels_the_nonlinear_terms(design):
@@ -238,11 +241,11 @@ def test_lqr_force_cancels_the_nonlinear_terms(design):
     z1, z2 = x[0] - x[2], x[1] - x[3]
     lin = -design.K @ x
     nonlinear = p.k_s2 * z1 ** 2 + p.k_s3 * z1 ** 3 + p.c_s2 * z2 ** 2
-    assert fr.lqr_force(design, x, p) == pytest.approx(lin + nonlinear)
-    plain = fr.lqr_design(SCN, **WEIGHTS, cancel=False)
-    assert fr.lqr_force(plain, x, p) == pytest.approx(lin)
+    assert lqr_force(design, x, p) == pytest.approx(lin + nonlinear)
+    plain = lqr_design(SCN, **WEIGHTS, cancel=False)
+    assert lqr_force(plain, x, p) == pytest.approx(lin)
     sym = SCN.with_overrides({"plant.damper": "symmetric"}).plant
-    assert fr.lqr_force(design, -x, sym) == pytest.approx(
+    assert lqr_force(design, -x, sym) == pytest.approx(
         lin * -1 + p.k_s2 * z1 ** 2 - p.k_s3 * z1 ** 3 - p.c_s2 * z2 ** 2)
 
 
@@ -250,14 +253,14 @@ def test_lqr_force_cancels_the_nonlinear_terms(design):
 def test_cancelling_law_makes_the_nonlinear_car_linear(design):
     """Same road: the cancelling law on the nonlinear car follows the linear loop's
     path; without cancellation it does not."""
-    plain = fr.lqr_design(SCN, **WEIGHTS, cancel=False)
-    lin = fr.lqr_response(SCN, plain, duration=1.0, linear=True)
-    canc = fr.lqr_response(SCN, design, duration=1.0)
-    nocanc = fr.lqr_response(SCN, plain, duration=1.0)
+    plain = lqr_design(SCN, **WEIGHTS, cancel=False)
+    lin = lqr_response(SCN, plain, duration=1.0, linear=True)
+    canc = lqr_response(SCN, design, duration=1.0)
+    nocanc = lqr_response(SCN, plain, duration=1.0)
     # the forces differ by the cancelled terms; the car's motion must not
     y_lin, y_canc, y_no = (np.asarray(r.outputs)[:3] for r in (lin, canc, nocanc))
     scale = np.max(np.abs(y_lin), axis=1)[:, None]
     assert np.max(np.abs(y_canc - y_lin) / scale) < 1e-4
     assert np.max(np.abs(y_no - y_lin) / scale) > 1e-2
     with pytest.raises(ValueError, match="linear = True with design.cancel = True"):
-        fr.lqr_response(SCN, design, duration=0.1, linear=True)
+        lqr_response(SCN, design, duration=0.1, linear=True)

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from ppfctl.analysis import frontier as fr
+from ppfctl.analysis.covariance import output_psd, road_to_acceleration
+from ppfctl.analysis.lqr import lqr_design, passive_design
 from ppfctl.params.scenario import paper_scenario
 from ppfctl.analysis.symbolic import CLAIMS, check_claim
 from ppfctl.analysis.symbolic.invariant import (Ks, Ku, body_transfer, kt, ms, mu, s,
@@ -53,15 +54,15 @@ def test_numeric_invariance_without_tyre_damping(weights):
     for the passive car and for LQR designs; away from it, it is not."""
     scn = paper_scenario("random").with_overrides({"plant.c_t": 0.0})
     p = scn.plant
-    d = fr.passive_design(scn) if weights is None else fr.lqr_design(scn, **weights)
+    d = passive_design(scn) if weights is None else lqr_design(scn, **weights)
     f0 = math.sqrt(p.k_t / p.m_u) / (2 * math.pi)
 
     def gain(design, f):
-        return abs(fr.road_to_acceleration(scn, design, f)[0])
+        return abs(road_to_acceleration(scn, design, f)[0])
 
     assert gain(d, f0) == pytest.approx(p.k_t / p.m_s, rel=1e-6)
     if weights is not None:
-        passive = fr.passive_design(scn)
+        passive = passive_design(scn)
         assert gain(d, 1.2 * f0) != pytest.approx(gain(passive, 1.2 * f0), rel=1e-2)
 
 
@@ -69,7 +70,7 @@ def test_band_share_is_the_psd_integral(claim):
     w = wheel_hop_share()
     scn = paper_scenario("random")
     f = np.linspace(0.0, 1000.0, 200_001)
-    psd = fr.output_psd(scn, None, f)
+    psd = output_psd(scn, None, f)
     band = np.abs(f - w["f_hz"]) <= 1.0
     assert w["share"] == pytest.approx(np.trapezoid(psd[band], f[band])
                                        / np.trapezoid(psd, f), rel=5e-3)

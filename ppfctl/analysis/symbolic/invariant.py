@@ -71,8 +71,8 @@ def wheel_hop_share(band_hz: float = 1.0) -> dict:
     >>> round(wheel_hop_share()["f_hz"], 2)
     13.97
     """
-    from ..frontier import (covariance_metrics, lqr_design, output_psd, passive_design,
-                            road_to_acceleration)
+    from ..covariance import covariance_metrics, output_psd, road_to_acceleration
+    from ..lqr import lqr_design, passive_design
 
     scn = paper_scenario("random", speed_kmh=100.0)
     p = scn.plant
