@@ -16,7 +16,7 @@ import ppfctl
 # --------
 # :func:`ppfctl.simulate` takes a scenario name (or a
 # :class:`~ppfctl.params.scenario.Scenario`), a controller and any overrides, and
-# returns a :class:`~ppfctl.simulation.simulate.SimulationResult`: a
+# returns a :class:`~ppfctl.simulation.result.SimulationResult`: a
 # :class:`control.TimeResponseData` with the run's metrics and status.
 passive = ppfctl.simulate("random", "passive", speed_kmh=100, duration=10.0)
 proposed = ppfctl.simulate("random", "proposed", speed_kmh=100, duration=10.0)

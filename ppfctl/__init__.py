@@ -5,7 +5,8 @@ python-control.
 from .params.scenario import paper_scenario
 from .loop.closedloop import closed_loop
 from .loop.registry import ControllerSpec, register_controller
-from .simulation.simulate import SimulationResult, simulate
+from .simulation.result import SimulationResult
+from .simulation.simulate import simulate
 from .studies.sweep import SweepGrid, run_batch, sweep
 
 __version__ = "0.1.0"

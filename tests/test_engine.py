@@ -243,7 +243,7 @@ def test_road_driven_reference_rejects_a_file_road():
 def test_timing_fields_split_compile_from_engine(controller, overrides):
     """Each run reports its engine time and its compile/load apart; a second run of the
     same path in the process loads nothing (numba's code is already in memory)."""
-    from ppfctl.simulation.simulate import TIMING_FIELDS
+    from ppfctl.simulation.result import TIMING_FIELDS
 
     kw = dict(duration=0.05, overrides=overrides)
     first = ppfctl.simulate("random", controller, **kw)
@@ -259,7 +259,7 @@ def test_timing_fields_split_compile_from_engine(controller, overrides):
 def test_timing_fields_documented():
     """Every timing field is explained where the metrics are documented."""
     from ppfctl.cli.app import _cmd_simulate
-    from ppfctl.simulation.simulate import TIMING_FIELDS, SimulationResult
+    from ppfctl.simulation.result import TIMING_FIELDS, SimulationResult
 
     for k in TIMING_FIELDS:
         assert f"``{k}``" in SimulationResult.__doc__, k

@@ -140,7 +140,7 @@ def _out_dir(path: str) -> str:
 def build_parser() -> argparse.ArgumentParser:
     """The ``ppfctl`` argument parser (also used to document the CLI)."""
     from ..loop.closedloop import CONTROLLERS
-    from ..simulation.simulate import ENGINES, METHODS
+    from ..simulation.options import ENGINES, METHODS
 
     ctrl_help = ("a registered controller (" + ", ".join(CONTROLLERS) + ") or a user's, "
                  "module:attr naming a ControllerSpec, a control.StateSpace or (K, "
@@ -334,7 +334,7 @@ def _cmd_simulate(args) -> int:
     ``startup_time_s`` is the time from the process's start to the run's
     (interpreter, imports, checks; 10 ms resolution), apart from the run's
     own ``compile_time_s`` and ``engine_time_s``
-    (the ``metrics`` of :class:`~ppfctl.simulation.simulate.SimulationResult`).
+    (the ``metrics`` of :class:`~ppfctl.simulation.result.SimulationResult`).
     """
     from ..plotting.runs import plot_run
     from ..simulation.simulate import resolve_scenario, simulate

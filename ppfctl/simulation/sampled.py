@@ -63,8 +63,9 @@ from ..blocks.plant import PLANT_STATES
 from ..blocks.reference import REFERENCE_STATES
 from ..loop.registry import ControllerSpec, get_controller, resolve_controller
 from ..jit import load as _jit_load
-from .simulate import (DENSE_METHODS, SCIPY_METHODS, SimulationResult, Stopwatch, output_grid,
-                       packed_loop, stop_report, validate_options)
+from .options import DENSE_METHODS, SCIPY_METHODS, validate_options
+from .result import SimulationResult, Stopwatch
+from .grid import output_grid, packed_loop, stop_report
 
 __all__ = ["sample_instants", "held_loop", "simulate_sampled"]
 

@@ -155,7 +155,7 @@ def degradation(duration: float = 50.0, speed_kmh: float = 100.0, seed: int = 0,
         ``rms_acc`` (over the simulated span), ``min_funnel_margin``
         (:math:`1 - \\max|\\xi_i|/\\delta_i`; None without funnels; negative
         at a breach), ``max_tyre_load_ratio``, ``max_force``, ``samples``,
-        ``engine_time_s`` (the ``metrics`` of :class:`~ppfctl.simulation.simulate.SimulationResult`).
+        ``engine_time_s`` (the ``metrics`` of :class:`~ppfctl.simulation.result.SimulationResult`).
 
     Examples
     --------

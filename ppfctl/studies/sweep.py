@@ -34,7 +34,7 @@ import numpy as np
 from ..loop.registry import controller_names, get_controller
 from ..analysis.metrics import METRIC_NAMES
 from ..params.scenario import SCENARIOS, paper_scenario
-from ..simulation.simulate import TIMING_FIELDS
+from ..simulation.result import TIMING_FIELDS
 from .records import drop_partial_line
 
 __all__ = ["SweepGrid", "parse_range", "run_one", "run_batch", "sweep",
@@ -229,7 +229,7 @@ def run_one(spec: dict) -> dict:
     """Simulate one run of a grid and return its result row (no time series).
 
     `spec` is a dict of :meth:`SweepGrid.runs`. Optional entries:
-    ``"attributes"`` names further :class:`~ppfctl.simulation.simulate.SimulationResult`
+    ``"attributes"`` names further :class:`~ppfctl.simulation.result.SimulationResult`
     attributes to copy into the row (``("worst_funnel_ratio",)`` for
     :mod:`ppfctl.studies.tune.search`), ``"options"`` more keyword arguments of
     :func:`~ppfctl.simulation.simulate.simulate` (``{"max_steps": 100000}``). Without

@@ -11,7 +11,8 @@ from typing import Any, Callable, Iterable, Mapping
 
 import numpy as np
 
-from ...simulation.simulate import SimulationResult, resolve_scenario
+from ...simulation.result import SimulationResult
+from ...simulation.simulate import resolve_scenario
 from .runs import RunCache, RunRecord
 from .tables import _SPEEDS_KEY, _breach_reason, _fmt, _run_record, compare, paper_values
 

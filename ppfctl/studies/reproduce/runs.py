@@ -12,7 +12,8 @@ import numpy as np
 
 from ...analysis.metrics import METRIC_NAMES
 from ...loop.registry import get_controller
-from ...simulation.simulate import SimulationResult, TIMING_FIELDS, simulate
+from ...simulation.result import SimulationResult, TIMING_FIELDS
+from ...simulation.simulate import simulate
 from ..sweep import run_batch
 
 __all__ = ["RunCache", "RunRecord"]
@@ -21,7 +22,7 @@ __all__ = ["RunCache", "RunRecord"]
 class RunRecord:
     """What the reproduction keeps of one run: its outcome, and the signals a figure draws.
 
-    A full :class:`~ppfctl.simulation.simulate.SimulationResult` of a 50 s run holds
+    A full :class:`~ppfctl.simulation.result.SimulationResult` of a 50 s run holds
     about 20 MB of outputs and states; a record keeps the attributes the
     tables read (``controller, scenario, metrics, stats, completed, message,
     funnel_breach, worst_funnel_ratio, t_end``, ``n_states`` and ``n_samples``)
