@@ -258,12 +258,12 @@ def test_timing_fields_split_compile_from_engine(controller, overrides):
 
 def test_timing_fields_documented():
     """Every timing field is explained where the metrics are documented."""
-    from ppfctl.cli.app import _cmd_simulate
+    from ppfctl.cli.simulate import run
     from ppfctl.simulation.result import TIMING_FIELDS, SimulationResult
 
     for k in TIMING_FIELDS:
         assert f"``{k}``" in SimulationResult.__doc__, k
-    assert "``startup_time_s``" in _cmd_simulate.__doc__
+    assert "``startup_time_s``" in run.__doc__
 
 
 def test_jit_load_is_free_when_loaded():

@@ -1,18 +1,19 @@
 """``ppfctl prove`` end to end: --json structure, --errata FILE and the exit status.
 
 Exit status contract: 0 when every claim is decided (proved, refuted or
-numeric), 4 (``ppfctl.cli.app.PROVE_UNDECIDED``) when any claim is undecided,
+numeric), 4 (``ppfctl.cli.prove.PROVE_UNDECIDED``) when any claim is undecided,
 2 for invalid arguments.
 """
 import json
 
-from ppfctl.cli import app as cli
+from ppfctl.cli.app import main
+from ppfctl.cli.prove import PROVE_UNDECIDED
 from ppfctl.analysis.symbolic import CLAIMS, STATUSES
 from ppfctl.analysis.symbolic.core import Spec, Verdict
 
 
 def _run(capsys, argv):
-    rc = cli.main(argv)
+    rc = main(argv)
     out, err = capsys.readouterr()
     return rc, out, err
 
@@ -48,7 +49,7 @@ def test_undecided_claim_gives_exit_4(monkeypatch, capsys):
             "eq37": CLAIMS["eq37"]}
     monkeypatch.setattr(symbolic, "CLAIMS", only)
     rc, out, err = _run(capsys, ["prove", "--json"])
-    assert rc == cli.PROVE_UNDECIDED == 4
+    assert rc == PROVE_UNDECIDED == 4
     doc = json.loads(out)
     assert doc["undecided"] == ["eq24"]
     assert doc["counts"]["undecided"] == 1
