@@ -21,7 +21,7 @@ import ppfctl
 from ppfctl.analysis.covariance import covariance_metrics
 from ppfctl.analysis.frontier import frontier, frontier_at, knee
 from ppfctl.analysis.lqr import lqr_design, lqr_response
-from ppfctl.analysis.metrics import rms
+from ppfctl.analysis.signals import rms
 from ppfctl.params.scenario import paper_scenario
 
 #: frontier points at 100 km/h: near an RMS tyre-load ratio of 0.20, and the knee (0.113)

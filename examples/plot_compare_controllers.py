@@ -15,7 +15,7 @@ readings page); the plot shows it rather than hiding it.
 import matplotlib.pyplot as plt
 
 import ppfctl
-from ppfctl.analysis.metrics import rms
+from ppfctl.analysis.signals import rms
 
 runs = {c: ppfctl.simulate("random", c, speed_kmh=100, duration=8.0)
         for c in ("passive", "fac", "proposed")}

@@ -26,7 +26,7 @@ import control
 import numpy as np
 from scipy import signal
 
-from .metrics import rms
+from .signals import rms
 from ..params.scenario import Scenario, paper_scenario
 from ..blocks.plant import PLANT_OUTPUTS, PLANT_STATES, plant_block
 from ..blocks.reference import REFERENCE_STATES, reference_block
@@ -277,7 +277,7 @@ def weighted_rms(a: Any, t: Any) -> float:
 
     :math:`a_w = \\sqrt{\\frac{1}{T}\\int_0^T a_w^2(t)\\,dt}` of
     :func:`weighted_acceleration`, with the trapezoidal rule of
-    :func:`ppfctl.analysis.metrics.rms`.
+    :func:`ppfctl.analysis.signals.rms`.
 
     Parameters
     ----------

@@ -1,45 +1,20 @@
-"""Performance metrics of Sec. 4: RMS of eq. (57) and the ride-safety limits
-of eq. (4)-(5); ISO 2631-1 comfort (:mod:`ppfctl.analysis.comfort`)."""
+"""Performance metrics of Sec. 4: the RMS values of eq. (57)
+(:func:`~ppfctl.analysis.signals.rms`), the ride-safety limits of eq. (4)-(5)
+and ISO 2631-1 comfort (:mod:`ppfctl.analysis.comfort`)."""
 from __future__ import annotations
 
 import math
 
 import numpy as np
 
-__all__ = ["rms", "METRIC_NAMES", "run_metrics"]
+from .comfort import vdv, weighted_acceleration
+from .signals import rms
+
+__all__ = ["METRIC_NAMES", "run_metrics"]
 
 #: Keys of :func:`run_metrics`, in report order.
 METRIC_NAMES = ("rms_acc", "max_deflection", "max_tyre_load_ratio", "rms_force",
                 "max_force", "rms_acc_wk", "vdv")
-
-
-def rms(signal: np.ndarray, t: np.ndarray) -> float:
-    """Root mean square of eq. (57), :math:`\\sqrt{\\frac{1}{T}\\int_0^T \\chi^2 dt}`.
-
-    The integral is the trapezoidal rule on the samples; ``T`` is the span of
-    ``t``.
-
-    Parameters
-    ----------
-    signal, t : array_like
-        Samples and their (increasing) times, same length >= 2.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from ppfctl.analysis.metrics import rms
-    >>> t = np.linspace(0, 1, 10001)
-    >>> round(rms(np.sin(2 * np.pi * t), t), 6)      # 1/sqrt(2)
-    0.707107
-    """
-    signal = np.asarray(signal, dtype=float)
-    t = np.asarray(t, dtype=float)
-    if signal.shape != t.shape or t.ndim != 1:
-        raise ValueError(f"signal shape {signal.shape} is invalid: must equal t's {t.shape}")
-    if t.size < 2:
-        return float(abs(signal[0])) if t.size else float("nan")
-    span = t[-1] - t[0]
-    return float(np.sqrt(np.trapezoid(signal ** 2, t) / span))
 
 
 def run_metrics(t: np.ndarray, zs_ddot: np.ndarray, z1: np.ndarray,
@@ -63,8 +38,6 @@ def run_metrics(t: np.ndarray, zs_ddot: np.ndarray, z1: np.ndarray,
     multiple of the output step, the simulated grid ends in one shorter
     interval; ``rms_acc_wk`` and ``vdv`` leave that interval out.
     """
-    from .comfort import vdv, weighted_acceleration  # comfort builds on rms()
-
     out = {
         "rms_acc": rms(zs_ddot, t),
         "max_deflection": float(np.max(np.abs(z1))),

@@ -220,7 +220,7 @@ def tracking_limit(result: SimulationResult | RunRecord) -> float:
     controller on that road.
     """
     from ...loop.closedloop import loop_params
-    from ...analysis.metrics import rms
+    from ...analysis.signals import rms
     from ...blocks.reference import R_M, pack_reference, reference_forces
 
     p = pack_reference(loop_params(result.controller, result.scenario))
