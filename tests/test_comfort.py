@@ -12,10 +12,11 @@ from scipy import signal
 import ppfctl
 from ppfctl.analysis import comfort
 from ppfctl.plotting import runs as plotting
-from ppfctl.analysis.comfort import (WK_TABLE3, acceleration_psd, comfort_class, crest_factor,
-                                     linear_quarter_car, linear_reference, transmissibility,
-                                     vdv, weighted_acceleration, weighted_rms, wk_filter,
-                                     wk_sos)
+from ppfctl.analysis.comfort import (WK_TABLE3, comfort_class, crest_factor, vdv,
+                                     weighted_acceleration, weighted_rms, wk_filter, wk_sos)
+from ppfctl.analysis import frequency
+from ppfctl.analysis.frequency import (QUARTER_CAR_OUTPUTS, acceleration_psd, linear_quarter_car,
+                                       linear_reference, transmissibility)
 from ppfctl.analysis.metrics import METRIC_NAMES, run_metrics
 
 WK = wk_filter()
@@ -274,7 +275,7 @@ def test_linear_quarter_car():
     frequency (|Zs/Zr| -> 1) and the deflection then vanishes."""
     car = linear_quarter_car()
     assert car.input_labels == ["zr_dot"]
-    assert car.output_labels == list(comfort.QUARTER_CAR_OUTPUTS)
+    assert car.output_labels == list(QUARTER_CAR_OUTPUTS)
     freqs = sorted(abs(m.imag) / (2 * np.pi) for m in np.linalg.eigvals(car.A) if m.imag > 0)
     np.testing.assert_allclose(freqs, [1.18, 13.46], atol=0.01)
     g = car(2j * np.pi * 0.01)[:, 0]
@@ -378,7 +379,8 @@ def test_figures_reject_mismatched_labels(passive30):
         plotting.plot_psd([passive30], ["a", "b"], "unused.png")
 
 
-def test_docstring_examples():
-    """The numpydoc examples of ppfctl.analysis.comfort run as written."""
-    result = doctest.testmod(comfort, optionflags=doctest.ELLIPSIS)
-    assert result.attempted > 10 and result.failed == 0
+@pytest.mark.parametrize("module", [comfort, frequency], ids=lambda m: m.__name__)
+def test_docstring_examples(module):
+    """The numpydoc examples of the comfort and frequency modules run as written."""
+    result = doctest.testmod(module, optionflags=doctest.ELLIPSIS)
+    assert result.attempted >= 4 and result.failed == 0

@@ -18,8 +18,9 @@ import numpy as np
 from matplotlib.figure import Figure
 from scipy import signal
 
-from ..analysis.comfort import (WK_TABLE3, acceleration_psd, linear_quarter_car,
-                                linear_reference, transmissibility, wk_filter, wk_sos)
+from ..analysis.comfort import WK_TABLE3, wk_filter, wk_sos
+from ..analysis.frequency import (acceleration_psd, linear_quarter_car, linear_reference,
+                                  transmissibility)
 
 __all__ = ["plot_run", "plot_runs", "plot_mass_sweep", "plot_tracking", "plot_psd",
            "plot_transmissibility", "plot_bode", "plot_weighting", "plot_tradeoff"]
@@ -253,7 +254,7 @@ def plot_psd(results: Sequence, labels: Sequence[str], path: str | os.PathLike |
         As :func:`plot_runs` (e.g. passive, FAC, proposed); a run that
         stopped early is labelled with its stopping time.
     segment_s : float
-        Welch segment length (:func:`ppfctl.analysis.comfort.acceleration_psd`).
+        Welch segment length (:func:`ppfctl.analysis.frequency.acceleration_psd`).
     ax : array of two matplotlib Axes, optional
         Plain and weighted PSD panels; default a new figure.
 
@@ -282,10 +283,10 @@ def plot_transmissibility(results: Sequence, labels: Sequence[str],
     Parameters
     ----------
     results, labels, path, segment_s, title
-        As :func:`plot_psd` (:func:`ppfctl.analysis.comfort.transmissibility`).
+        As :func:`plot_psd` (:func:`ppfctl.analysis.frequency.transmissibility`).
     linear : bool
         Overlay :math:`|Z_s/Z_r|` of the passive quarter car linearised at
-        rest (:func:`ppfctl.analysis.comfort.linear_quarter_car`) with the first run's
+        rest (:func:`ppfctl.analysis.frequency.linear_quarter_car`) with the first run's
         plant parameters.
     ax : array of two matplotlib Axes, optional
         Magnitude and coherence panels; default a new figure.
@@ -320,9 +321,9 @@ def plot_bode(path: str | os.PathLike | None = None, scenario=None, *, title: st
     """Bode plots of the linearised passive quarter car and reference model.
 
     Left: road velocity to sprung acceleration of the passive car
-    (:func:`ppfctl.analysis.comfort.linear_quarter_car`); right: base acceleration to
+    (:func:`ppfctl.analysis.frequency.linear_quarter_car`); right: base acceleration to
     the reference mass's absolute acceleration
-    (:func:`ppfctl.analysis.comfort.linear_reference`), what a perfect tracker would
+    (:func:`ppfctl.analysis.frequency.linear_reference`), what a perfect tracker would
     give the sprung mass. Drawn by :func:`control.bode_plot`.
 
     Parameters
