@@ -79,8 +79,8 @@ def controller_cost(n_eval=1_000_000):
     import numpy as np
 
     from ppfctl.loop.closedloop import loop_params
-    from ppfctl.blocks.controllers.proposed import (fac_law, pack_fac, pack_proposed,
-                                                    proposed_law)
+    from ppfctl.blocks.controllers.fac import fac_law, pack_fac
+    from ppfctl.blocks.controllers.proposed import pack_proposed, proposed_law
     from ppfctl.params.scenario import paper_scenario
 
     scn = paper_scenario("random")

@@ -16,7 +16,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import ppfctl
-from ppfctl.blocks.controllers.proposed import CONTROLLER_INPUTS, proposed_block
+from ppfctl.blocks.signals import CONTROLLER_INPUTS
+from ppfctl.blocks.controllers.proposed import proposed_block
 from ppfctl.params.roads import BumpRoad
 from ppfctl.params.model import ControllerParams, SuspensionParams
 from ppfctl.blocks.plant import plant_block

@@ -13,14 +13,15 @@ import pytest
 
 import ppfctl
 from ppfctl.loop.closedloop import loop_params
-from ppfctl.blocks.controllers.proposed import (PROPOSED_OUTPUTS, pack_proposed,
-                                                proposed_block, proposed_output,
+from ppfctl.blocks.signals import PROPOSED_OUTPUTS
+from ppfctl.blocks.controllers.proposed import (pack_proposed, proposed_block, proposed_output,
                                                 proposed_params)
 from ppfctl.params.model import BioinspiredParams, ControllerParams, SuspensionParams
 from ppfctl.params.roads import Disturbance
 from ppfctl.params.scenario import paper_scenario
-from ppfctl.blocks.plant import (PLANT_OUTPUTS, pack_plant, plant_block, plant_output,
-                                 plant_params, plant_update)
+from ppfctl.blocks.signals import PLANT_OUTPUTS
+from ppfctl.blocks.plant import (pack_plant, plant_block, plant_output, plant_params,
+                                 plant_update)
 from ppfctl.blocks.reference import (pack_reference, reference_block, reference_forces,
                                      reference_params, reference_update)
 from ppfctl.blocks.roads import disturbance_output, random_road_update

@@ -168,8 +168,8 @@ def test_theory_links_each_equation_to_its_function():
     for name in ("ppfctl.blocks.plant.plant_forces", "ppfctl.blocks.plant.plant_update",
                  "ppfctl.blocks.reference.reference_forces", "ppfctl.blocks.reference.reference_update",
                  "ppfctl.blocks.ppf.S", "ppfctl.blocks.ppf.transform", "ppfctl.blocks.ppf.normalized_error",
-                 "ppfctl.blocks.controllers.proposed.proposed_law", "ppfctl.blocks.controllers.proposed.fac_law",
-                 "ppfctl.blocks.controllers.proposed.fac_update", "ppfctl.blocks.roads.random_road_rate",
+                 "ppfctl.blocks.controllers.proposed.proposed_law", "ppfctl.blocks.controllers.fac.fac_law",
+                 "ppfctl.blocks.controllers.fac.fac_update", "ppfctl.blocks.roads.random_road_rate",
                  "ppfctl.blocks.roads.bump_road", "ppfctl.analysis.signals.rms"):
         assert f"#{name}" in hrefs, name
 

@@ -5,8 +5,8 @@ from hypothesis import given, settings, strategies as st
 from scipy.integrate import solve_ivp
 
 from ppfctl.loop.closedloop import closed_loop
-from ppfctl.blocks.controllers.proposed import (fac_basis, fac_law, fac_params,
-                                                fac_update_into, pack_fac)
+from ppfctl.blocks.controllers.fac import (fac_basis, fac_law, fac_params, fac_update_into,
+                                           pack_fac)
 from ppfctl.params.model import FACParams
 
 
@@ -80,7 +80,7 @@ def _ppf_pack(ppf, gains=(10.0, 10.0)):
 def test_fac_ppf_coordinates_follow_eq_42_43(lower):
     """s1 = ln((a+xi)/(b-xi)) (eq. 42); eps_s2 is the time derivative of s1
     along a trajectory (eq. 43); r is the factor of x_s2' in eps_s2' (eq. 44)."""
-    from ppfctl.blocks.controllers.proposed import fac_funnel
+    from ppfctl.blocks.controllers.fac import fac_funnel
     from ppfctl.params.model import PPF
 
     ppf = PPF(0.05, 0.005, 3.0, delta_L=0.8, delta_U=1.2,
@@ -104,7 +104,7 @@ def test_fac_ppf_coordinates_follow_eq_42_43(lower):
 
 def test_fac_ppf_law_is_eq_45():
     """u r theta = -gamma2 s2 - s1 - w.phi + alpha2' with alpha2' = -gamma1 eps_s2."""
-    from ppfctl.blocks.controllers.proposed import fac_funnel
+    from ppfctl.blocks.controllers.fac import fac_funnel
     from ppfctl.params.model import PPF
 
     p, fp = _ppf_pack(PPF(0.05, 0.005, 3.0), gains=(4.0, 7.0))

@@ -9,7 +9,7 @@ import ppfctl
 import ppfctl.simulation.sampled
 from ppfctl.cli.app import main
 from ppfctl.loop.closedloop import loop_params
-from ppfctl.blocks.controllers.proposed import held_block, held_force, held_params, pack_held
+from ppfctl.blocks.controllers.held import held_block, held_force, held_params, pack_held
 from ppfctl.params.model import ActuatorParams
 from ppfctl.params.scenario import paper_scenario, plant_mismatch
 from ppfctl.params.presets import preset

@@ -16,8 +16,10 @@ import control
 import numpy as np
 from scipy import signal
 
-from ..blocks.plant import PLANT_OUTPUTS, PLANT_STATES, plant_block
-from ..blocks.reference import REFERENCE_STATES, reference_block
+from ..blocks.signals import PLANT_OUTPUTS, PLANT_STATES
+from ..blocks.plant import plant_block
+from ..blocks.signals import REFERENCE_STATES
+from ..blocks.reference import reference_block
 from ..params.scenario import Scenario, paper_scenario
 from .comfort import _samples, _weight
 

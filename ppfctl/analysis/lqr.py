@@ -30,7 +30,8 @@ from dataclasses import dataclass, field
 import control
 import numpy as np
 
-from ..blocks.plant import PLANT_INPUTS, PLANT_OUTPUTS, PLANT_STATES, plant_block
+from ..blocks.signals import PLANT_INPUTS, PLANT_OUTPUTS, PLANT_STATES
+from ..blocks.plant import plant_block
 from ..params.model import SuspensionParams
 from ..params.roads import RandomRoad
 from ..params.scenario import Scenario
@@ -68,9 +69,9 @@ def linearised_plant(plant: SuspensionParams) -> control.StateSpace:
     Returns
     -------
     control.StateSpace
-        States :data:`~ppfctl.blocks.plant.PLANT_STATES`, inputs
-        :data:`~ppfctl.blocks.plant.PLANT_INPUTS`, outputs
-        :data:`~ppfctl.blocks.plant.PLANT_OUTPUTS` (the block's signal names).
+        States :data:`~ppfctl.blocks.signals.PLANT_STATES`, inputs
+        :data:`~ppfctl.blocks.signals.PLANT_INPUTS`, outputs
+        :data:`~ppfctl.blocks.signals.PLANT_OUTPUTS` (the block's signal names).
 
     Examples
     --------

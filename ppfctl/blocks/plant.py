@@ -19,20 +19,11 @@ import numpy as np
 from ..jit import jit
 from .nlsys import make_block
 from ..params.model import SuspensionParams
+from .signals import PLANT_INPUTS, PLANT_OUTPUTS, PLANT_STATES
 
-__all__ = [
-    "PLANT_STATES", "PLANT_INPUTS", "PLANT_OUTPUTS", "plant_params",
-    "pack_plant", "plant_forces", "plant_accelerations", "plant_update",
-    "plant_output", "plant_output_into", "plant_block",
-]
+__all__ = ["plant_params", "pack_plant", "plant_forces", "plant_accelerations", "plant_update",
+           "plant_output", "plant_output_into", "plant_block"]
 
-PLANT_STATES = ("x1", "x2", "x3", "x4")
-PLANT_INPUTS = ("u", "zr", "zr_dot", "w")
-#: Outputs: states, deflection z1 = zs - zu and its rate z2, the two
-#: accelerations, spring and damper forces, tyre force F_t + F_b and the
-#: tyre-load ratio (F_t + F_b) / ((m_s + m_u) g) of eq. (4).
-PLANT_OUTPUTS = ("x1", "x2", "x3", "x4", "z1", "z2", "zs_ddot", "zu_ddot",
-                 "F_s", "F_d", "F_tyre", "tyre_load_ratio")
 
 _FIELDS = ("m_s", "m_u", "k_s1", "k_s2", "k_s3", "k_t", "c_s1", "c_s2", "c_t",
            "damper", "g")

@@ -20,17 +20,11 @@ import numpy as np
 from ..jit import jit
 from .nlsys import make_block
 from ..params.model import BioinspiredParams
+from .signals import REFERENCE_INPUTS, REFERENCE_OUTPUTS, REFERENCE_STATES
 
-__all__ = [
-    "REFERENCE_STATES", "REFERENCE_INPUTS", "REFERENCE_OUTPUTS",
-    "reference_params", "pack_reference", "reference_forces",
-    "reference_acceleration", "reference_update", "reference_output",
-    "reference_block",
-]
+__all__ = ["reference_params", "pack_reference", "reference_forces", "reference_acceleration",
+           "reference_update", "reference_output", "reference_block"]
 
-REFERENCE_STATES = ("y1", "y2")
-REFERENCE_INPUTS = ("a_base",)
-REFERENCE_OUTPUTS = ("y1", "y2")
 
 _FIELDS = ("M", "k_v", "k_h", "L1", "L2", "theta1", "mu1", "mu2", "n_x")
 # packed: the fields, then the geometry derived from them (so that a changed

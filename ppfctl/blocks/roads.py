@@ -21,18 +21,16 @@ import numpy as np
 from ..jit import jit
 from .nlsys import make_block
 from ..params.roads import KMH, BumpRoad, Disturbance, FileRoad, RandomRoad, SineRoad
+from .signals import ROAD_OUTPUTS
 
-__all__ = [
-    "ROAD_OUTPUTS", "road_acceleration", "road_acceleration_output",
-    "road_acceleration_block", "ISO8608_CLASSES", "iso8608_roughness", "iso8608_road",
-    "road_noise", "read_road_csv", "road_blocks", "road_params", "disturbance_block",
-    "disturbance_params", "random_road_update", "random_road_output",
-    "held_noise_output", "bump_road_output", "sine_road_output",
-    "table_road_output", "disturbance_output", "road_profile",
-    "random_road_rate", "bump_road", "sine_road", "table_road", "disturbance",
-]
+__all__ = ["road_acceleration", "road_acceleration_output", "road_acceleration_block",
+           "ISO8608_CLASSES", "iso8608_roughness", "iso8608_road", "road_noise",
+           "read_road_csv", "road_blocks", "road_params", "disturbance_block",
+           "disturbance_params", "random_road_update", "random_road_output",
+           "held_noise_output", "bump_road_output", "sine_road_output", "table_road_output",
+           "disturbance_output", "road_profile", "random_road_rate", "bump_road", "sine_road",
+           "table_road", "disturbance"]
 
-ROAD_OUTPUTS = ("zr", "zr_dot")
 
 #: ISO 8608 class means of the displacement PSD G_d(n0) at n0 = 0.1 cycle/m [m^3].
 ISO8608_CLASSES = {c: 16e-6 * 4.0 ** i for i, c in enumerate("ABCDEFGH")}
@@ -196,7 +194,7 @@ def sine_road(t, p):
 def road_acceleration(t, zr_dot, kind, p):
     """Road acceleration :math:`\\ddot z_r` for the reading ``reference.base="road"``.
 
-    ``kind`` as :data:`ppfctl.engine.rhs.ROAD_KINDS` (0 random, 1 bump, 2 sine);
+    ``kind`` as :data:`ppfctl.loop.layout.ROAD_KINDS` (0 random, 1 bump, 2 sine);
     `p` the road's packed parameters. On the random road it is
     :math:`-a\\dot z_r`, the derivative of eq. (56) between the hold instants
     (the jumps of the held noise are impulses, which no reading of eq. (8) can

@@ -28,45 +28,24 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..blocks.controllers.proposed import (F_CLIP, F_PPF_ON, F_RHO, fac_funnel, fac_law,
-                                           fac_update_into, held_force, proposed_law,
-                                           proposed_xi)
-from ..blocks.plant import PLANT_OUTPUTS, PLANT_STATES, plant_accelerations, plant_output_into
-from ..blocks.reference import (REFERENCE_OUTPUTS, REFERENCE_STATES, R_BASE,
-                                reference_acceleration)
+from ..blocks.controllers.fac import (F_CLIP, F_PPF_ON, F_RHO, fac_funnel, fac_law,
+                                      fac_update_into)
+from ..blocks.controllers.held import held_force
+from ..blocks.controllers.proposed import proposed_law, proposed_xi
+from ..blocks.plant import plant_accelerations, plant_output_into
+from ..blocks.reference import R_BASE, reference_acceleration
 from ..blocks.roads import (bump_road, disturbance, random_road_rate, road_acceleration,
                             sine_road, table_road)
 from ..jit import jit
+from ..loop.layout import (KERNELS, ROAD_KINDS, X_CONTROLLER, X_REFERENCE, Y_CONTROLLER,
+                           Y_REFERENCE)
 from ..loop.userkernels import JIT_ENABLED, U_HEAD, U_NU, U_NY
 from .contract import FULL
 
-__all__ = ["ROAD_KINDS", "KERNELS", "SIGNAL_CODES", "rhs", "rhs_into", "sample_outputs",
-           "funnel_ratio"]
+__all__ = ["rhs", "rhs_into", "sample_outputs", "funnel_ratio"]
 
 
-ROAD_KINDS = {"random": 0, "bump": 1, "sine": 2, "file": 3}
-#: The controller kernels compiled into the engine, by the name a
-#: :class:`~ppfctl.loop.registry.ControllerSpec` gives as its ``kernel``: no force,
-#: the proposed controller's, the FACs' (the FAC with PPF is the FAC's kernel
-#: with its funnel switched on in the packed vector), a sampled-data
-#: controller's held command (:mod:`ppfctl.simulation.sampled`), and a user's kernels
-#: called through C callbacks (:mod:`ppfctl.loop.userkernels`).
-KERNELS = {"zero": 0, "proposed": 1, "fac": 2, "held": 3, "user": 4}
 _USER = KERNELS["user"]
-
-# the loop's layout, from the blocks' labels (ppfctl.loop.closedloop stacks the
-# states plant, reference, controller, road and the outputs plant, reference,
-# controller, road, disturbance, noise): numba freezes these as constants
-_R0 = len(PLANT_STATES)                      # first reference state
-_C0 = _R0 + len(REFERENCE_STATES)            # first controller state
-_YR = len(PLANT_OUTPUTS)                     # first reference output
-_YC = _YR + len(REFERENCE_OUTPUTS)           # first controller output ("u")
-
-#: Codes of the loop's signals a user's controller may measure
-#: (:data:`ppfctl.loop.closedloop.MEASURABLE`): a plant or reference state is its
-#: index in the state vector, the road and the disturbance follow.
-SIGNAL_CODES = {s: i for i, s in enumerate(PLANT_STATES + REFERENCE_STATES)}
-SIGNAL_CODES |= {"zr": _C0, "zr_dot": _C0 + 1, "w": _C0 + 2}
 # the kinds that need FULL
 _FILE_ROAD = ROAD_KINDS["file"]
 _FAC = KERNELS["fac"]
@@ -89,14 +68,14 @@ def _road(t, X, omega, road_kind, pw, full):
 @jit
 def _n_ctrl(X, road_kind):
     """Number of controller states (between the reference's and the road's)."""
-    return X.size - _C0 - (1 if road_kind == 0 else 0)
+    return X.size - X_CONTROLLER - (1 if road_kind == 0 else 0)
 
 
 @jit
 def _fac_force(t, X, road_kind, pc, work):
     """The FAC's force; its basis vector goes to ``work``."""
     nc = _n_ctrl(X, road_kind)
-    return fac_law(t, X, X[_C0:_C0 + nc], pc, work[:nc])[0]
+    return fac_law(t, X, X[X_CONTROLLER:X_CONTROLLER + nc], pc, work[:nc])[0]
 
 
 def _builtin_full(full):
@@ -155,11 +134,11 @@ def _measure(work, X, zr, zr_dot, w, pc):
     """A user's controller's measurements into ``work[:n]`` (codes :data:`SIGNAL_CODES`)."""
     for i in range(int(pc[U_NU])):
         c = int(pc[U_HEAD + i])
-        if c < _C0:
+        if c < X_CONTROLLER:
             work[i] = X[c]
-        elif c == _C0:
+        elif c == X_CONTROLLER:
             work[i] = zr
-        elif c == _C0 + 1:
+        elif c == X_CONTROLLER + 1:
             work[i] = zr_dot
         else:
             work[i] = w
@@ -208,7 +187,7 @@ def _controller_rates(dX, t, X, road_kind, ctrl_kind, pc, work, full):
     if full is not None:  # FULL
         if _builtin_full(full) and ctrl_kind == 2:
             nc = _n_ctrl(X, road_kind)
-            fac_update_into(dX[_C0:_C0 + nc], t, X[_C0:_C0 + nc], X, pc, work[:nc])
+            fac_update_into(dX[X_CONTROLLER:X_CONTROLLER + nc], t, X[X_CONTROLLER:X_CONTROLLER + nc], X, pc, work[:nc])
         if ctrl_kind == _USER:
             _callback(full, 0, t, X, work, pc, dX)
 
@@ -243,9 +222,9 @@ def rhs_into(dX, t, X, omega, kinds, pp, pr, pc, pw, pd, work, full):
     dX[1] = a_s
     dX[2] = X[3]
     dX[3] = a_u
-    dX[_R0] = X[_R0 + 1]
-    dX[_R0 + 1] = reference_acceleration(
-        X[_R0], X[_R0 + 1], _base_acceleration(a_u, t, zr_dot, road_kind, pr, pw), pr)
+    dX[X_REFERENCE] = X[X_REFERENCE + 1]
+    dX[X_REFERENCE + 1] = reference_acceleration(
+        X[X_REFERENCE], X[X_REFERENCE + 1], _base_acceleration(a_u, t, zr_dot, road_kind, pr, pw), pr)
     _controller_rates(dX, t, X, road_kind, ctrl_kind, pc, work, full)
 
 
@@ -275,7 +254,7 @@ def rhs(t, X, omega, kinds, pp, pr, pc, pw, pd):
 def _fac_outputs(y, k, t, X, road_kind, pc, work):
     """The FAC's outputs into ``y[k:]``; returns their number (4, or 5 with the PPF)."""
     nc = _n_ctrl(X, road_kind)
-    cf = fac_law(t, X, X[_C0:_C0 + nc], pc, work[:nc])
+    cf = fac_law(t, X, X[X_CONTROLLER:X_CONTROLLER + nc], pc, work[:nc])
     n = 5 if pc[F_PPF_ON] != 0.0 else 4
     for j in range(n):
         y[k + j] = cf[j]
@@ -309,25 +288,25 @@ def sample_outputs(Y, T, XS, OM, kinds, pp, pr, pc, pw, pd, full):
         if ctrl_kind == 1:
             n_c = 0
             for v in proposed_law(t, x, pc):  # iterated: an index could raise IndexError
-                y[_YC + n_c] = v
+                y[Y_CONTROLLER + n_c] = v
                 n_c += 1
         else:
             # the passive and held controllers' only output, u
-            y[_YC] = held_force(t, pc) if ctrl_kind == 3 else 0.0
+            y[Y_CONTROLLER] = held_force(t, pc) if ctrl_kind == 3 else 0.0
             n_c = 1
             if full is not None:  # FULL
                 if ctrl_kind == 2:
-                    n_c = _fac_outputs(y, _YC, t, x, road_kind, pc, work)
+                    n_c = _fac_outputs(y, Y_CONTROLLER, t, x, road_kind, pc, work)
                 if ctrl_kind == _USER:
                     _user_outputs(t, x, zr, zr_dot, w, pc, work, full)
                     n_u = int(pc[U_NU])
                     n_c = int(pc[U_NY])
                     for j in range(n_c):
-                        y[_YC + j] = work[n_u + j]
-        plant_output_into(y, x, y[_YC], zr, zr_dot, w, pp)
-        y[_YR] = x[_R0]
-        y[_YR + 1] = x[_R0 + 1]
-        m = _YC + n_c
+                        y[Y_CONTROLLER + j] = work[n_u + j]
+        plant_output_into(y, x, y[Y_CONTROLLER], zr, zr_dot, w, pp)
+        y[Y_REFERENCE] = x[X_REFERENCE]
+        y[Y_REFERENCE + 1] = x[X_REFERENCE + 1]
+        m = Y_CONTROLLER + n_c
         y[m] = zr
         y[m + 1] = zr_dot
         y[m + 2] = w
@@ -345,7 +324,7 @@ def _fac_funnel_ratio(t, X, pc):
         return 0.0, 0
     p = pc.copy()
     p[F_CLIP] = 0.0
-    xi = fac_funnel(t, (X[0] - X[2]) - X[_R0], (X[1] - X[3]) - X[_R0 + 1], p)[0]
+    xi = fac_funnel(t, (X[0] - X[2]) - X[X_REFERENCE], (X[1] - X[3]) - X[X_REFERENCE + 1], p)[0]
     dl, du = p[F_RHO + 6], p[F_RHO + 7]
     return (xi / du if xi >= 0 else -xi / dl), 1
 

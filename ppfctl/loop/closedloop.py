@@ -23,12 +23,14 @@ import control
 
 from ..params.roads import RandomRoad
 from ..params.scenario import Scenario, paper_scenario
-from ..blocks.plant import PLANT_OUTPUTS, PLANT_STATES, plant_block, plant_params
-from ..blocks.reference import (REFERENCE_OUTPUTS, REFERENCE_STATES, reference_block,
-                                reference_params)
+from ..blocks.signals import PLANT_OUTPUTS, PLANT_STATES
+from ..blocks.plant import plant_block, plant_params
+from ..blocks.signals import REFERENCE_OUTPUTS, REFERENCE_STATES
+from ..blocks.reference import reference_block, reference_params
 from .registry import MEASURABLE, ControllerSpec, controller_names, resolve_controller
-from ..blocks.roads import (ROAD_OUTPUTS, disturbance_block, disturbance_params,
-                            road_acceleration_block, road_blocks, road_params)
+from ..blocks.signals import ROAD_OUTPUTS
+from ..blocks.roads import (disturbance_block, disturbance_params, road_acceleration_block,
+                            road_blocks, road_params)
 
 __all__ = ["CONTROLLERS", "MEASURABLE", "closed_loop", "loop_params", "output_labels",
            "state_labels"]

@@ -25,17 +25,20 @@ from __future__ import annotations
 import dataclasses
 import inspect
 from dataclasses import dataclass, field
-from typing import Any, Callable, Mapping, Sequence
+from typing import TYPE_CHECKING, Any, Callable, Mapping, Sequence
 
-import control
 import numpy as np
 
-from ..blocks.controllers import proposed as _c
-from ..blocks.nlsys import make_block
+from ..blocks.signals import (CONTROLLER_INPUTS, FAC_OUTPUTS, FAC_PPF_OUTPUTS,
+                              HELD_OUTPUTS, PASSIVE_OUTPUTS, PLANT_STATES, PROPOSED_OUTPUTS,
+                              REFERENCE_OUTPUTS)
 from ..params.model import ControllerParams
 from ..params.scenario import Scenario
-from ..blocks.plant import PLANT_STATES
-from ..blocks.reference import REFERENCE_OUTPUTS
+
+from .layout import KERNELS, SIGNAL_CODES
+
+if TYPE_CHECKING:
+    import control
 
 __all__ = ["ControllerSpec", "MEASURABLE", "register_controller", "get_controller",
            "controller_names", "resolve_controller", "statespace_controller",
@@ -48,7 +51,6 @@ MEASURABLE: dict[str, str] = ({s: "plant" for s in PLANT_STATES}
                               | {s: "reference" for s in REFERENCE_OUTPUTS}
                               | {"zr": "road", "zr_dot": "road", "w": "disturbance"})
 
-_KERNELS = ("zero", "proposed", "fac", "held", "user")
 _RESERVED = {f.name for f in dataclasses.fields(ControllerParams)}
 
 
@@ -106,7 +108,7 @@ class ControllerSpec:
     kernel : {"user", "zero", "proposed", "fac", "held"}
         What the compiled engine runs: a user's kernels through C callbacks
         (:mod:`ppfctl.loop.userkernels`), or a kernel built into the engine
-        (:data:`ppfctl.engine.rhs.KERNELS`; the built-ins only).
+        (:data:`ppfctl.loop.layout.KERNELS`; the built-ins only).
     block_params, pack, block, sampled_law : callable, optional
         The built-ins' own hooks: the block's ``params`` for a scenario, the
         packed vector from the loop's ``params``, the python-control block,
@@ -169,9 +171,9 @@ class ControllerSpec:
         for f in self.funnels:
             if f not in self.outputs:
                 _bad(n, f"funnel signal {f!r} is not one of its outputs {self.outputs!r}")
-        if self.kernel not in _KERNELS:
+        if self.kernel not in KERNELS:
             _bad(n, f"kernel = {self.kernel!r} is invalid: must be one of "
-                 + ", ".join(repr(k) for k in _KERNELS))
+                 + ", ".join(repr(k) for k in KERNELS))
         if self.kernel == "user":
             self._check_user()
 
@@ -228,7 +230,6 @@ class ControllerSpec:
             return self.pack(params)
         if self.kernel != "user":
             return np.zeros(1)
-        from ..engine.rhs import SIGNAL_CODES
         from .userkernels import pack_user
 
         return pack_user([SIGNAL_CODES[m] for m in self.measurements],
@@ -247,6 +248,10 @@ class ControllerSpec:
 
     def make_block(self, scenario: Scenario) -> control.NonlinearIOSystem:
         """The python-control block named ``controller``."""
+        import control
+
+        from ..blocks.nlsys import make_block
+
         if self.block is not None:
             return self.block(scenario)
         if self.kernel != "user":
@@ -349,6 +354,8 @@ def statespace_controller(sys: control.StateSpace, measurements: Sequence[str] |
     >>> statespace_controller(k).parameters
     {'D_0_0': -1500.0}
     """
+    import control
+
     if not isinstance(sys, control.StateSpace):
         raise ValueError(f"sys = {sys!r} is invalid: must be a control.StateSpace")
     if not control.isctime(sys, strict=False):
@@ -381,6 +388,8 @@ def gain_controller(K, measurements: Sequence[str], name: str = "gain") -> Contr
     >>> gain_controller([[1500.0, 0.0]], ("x2", "x4")).parameters
     {'D_0_0': -1500.0, 'D_0_1': -0.0}
     """
+    import control
+
     K = np.atleast_2d(np.asarray(K, dtype=float))
     meas = tuple(measurements)
     if K.shape != (1, len(meas)):
@@ -396,6 +405,8 @@ def resolve_controller(controller: Any) -> ControllerSpec:
         return controller
     if isinstance(controller, str):
         return get_controller(controller)
+    import control
+
     if isinstance(controller, control.StateSpace):
         return statespace_controller(controller)
     if isinstance(controller, tuple) and len(controller) == 2:
@@ -424,6 +435,15 @@ def load_controller(ref: str) -> ControllerSpec:
 # ---------------------------------------------------------------------------
 # The built-in controllers, registered as a user's are
 # ---------------------------------------------------------------------------
+def _family(name: str):
+    """The block module of a built-in controller family, imported when a run
+    needs it: it compiles its kernels with numba, which listing, checking or
+    describing the controllers (the command line's help) does not need."""
+    from ..blocks.controllers import fac, held, passive, proposed
+
+    return {"fac": fac, "held": held, "passive": passive, "proposed": proposed}[name]
+
+
 def _fac_options(scenario: Scenario, ppf: bool) -> dict:
     """The FACs' options held in ``controller``: the force limit, and for the
     FAC with PPF the proposed controller's first funnel (its step-1 error is the
@@ -436,29 +456,31 @@ def _fac_options(scenario: Scenario, ppf: bool) -> dict:
 
 
 def _fac_states(scenario: Scenario) -> tuple:
-    return tuple(f"w{k}" for k in range(_c.fac_nstates(scenario.fac.n_sets)))
+    return tuple(f"w{k}" for k in range(_family("fac").fac_nstates(scenario.fac.n_sets)))
 
 
 def _proposed_sampled(scenario: Scenario, pc: np.ndarray):
     from ..jit import load
 
-    return (len(_c.PROPOSED_OUTPUTS), lambda t, m, w, dw: _c.proposed_law(t, m, pc),
-            lambda t, m, w, dw: load(_c.proposed_law, t, m, pc))
+    law = _family("proposed").proposed_law
+    return (len(PROPOSED_OUTPUTS), lambda t, m, w, dw: law(t, m, pc),
+            lambda t, m, w, dw: load(law, t, m, pc))
 
 
 def _fac_sampled(n_out: int):
     def sampled(scenario: Scenario, pc: np.ndarray):
         from ..jit import load
 
-        phi = np.empty(_c.fac_nstates(scenario.fac.n_sets))
+        fac = _family("fac")
+        phi = np.empty(fac.fac_nstates(scenario.fac.n_sets))
 
         def law(t, m, w, dw):
-            _c.fac_update_into(dw, t, w, m, pc, phi)
-            return _c.fac_law(t, m, w, pc, phi)[:n_out]
+            fac.fac_update_into(dw, t, w, m, pc, phi)
+            return fac.fac_law(t, m, w, pc, phi)[:n_out]
 
         def load_law(t, m, w, dw):
-            return (load(_c.fac_update_into, dw, t, w, m, pc, phi)
-                    + load(_c.fac_law, t, m, w, pc, phi))
+            return (load(fac.fac_update_into, dw, t, w, m, pc, phi)
+                    + load(fac.fac_law, t, m, w, pc, phi))
         return n_out, law, load_law
     return sampled
 
@@ -468,31 +490,35 @@ def _zero_sampled(scenario: Scenario, pc: np.ndarray):
 
 
 def _fac_spec(name: str, ppf: bool) -> ControllerSpec:
-    outputs = _c.FAC_PPF_OUTPUTS if ppf else _c.FAC_OUTPUTS
+    outputs = FAC_PPF_OUTPUTS if ppf else FAC_OUTPUTS
     return ControllerSpec(
-        name, outputs, _c.CONTROLLER_INPUTS, states=_fac_states, kernel="fac", stiff=True,
+        name, outputs, CONTROLLER_INPUTS, states=_fac_states, kernel="fac", stiff=True,
         funnels=("xi1",) if ppf else (), clips=ppf,
-        block_params=lambda s: _c.fac_params(s.fac, s.theta_nominal,
-                                             **_fac_options(s, ppf)),
-        pack=_c.pack_fac,
-        block=lambda s: _c.fac_block(s.fac, s.theta_nominal, **_fac_options(s, ppf)),
+        block_params=lambda s: _family("fac").fac_params(s.fac, s.theta_nominal,
+                                                         **_fac_options(s, ppf)),
+        pack=lambda prm: _family("fac").pack_fac(prm),
+        block=lambda s: _family("fac").fac_block(s.fac, s.theta_nominal,
+                                                 **_fac_options(s, ppf)),
         sampled_law=_fac_sampled(len(outputs)))
 
 
 for _spec in (
-        ControllerSpec("passive", _c.PASSIVE_OUTPUTS, kernel="zero",
-                       block=lambda s: _c.passive_block(), sampled_law=_zero_sampled),
-        ControllerSpec("proposed", _c.PROPOSED_OUTPUTS, _c.CONTROLLER_INPUTS,
+        ControllerSpec("passive", PASSIVE_OUTPUTS, kernel="zero",
+                       block=lambda s: _family("passive").passive_block(),
+                       sampled_law=_zero_sampled),
+        ControllerSpec("proposed", PROPOSED_OUTPUTS, CONTROLLER_INPUTS,
                        kernel="proposed", stiff=True, funnels=("xi1", "xi2", "xi3"),
                        clips=True, verifications=("theorem1",),
-                       block_params=lambda s: _c.proposed_params(s.controller,
-                                                                 s.theta_nominal),
-                       pack=_c.pack_proposed,
-                       block=lambda s: _c.proposed_block(s.controller, s.theta_nominal),
+                       block_params=lambda s: _family("proposed").proposed_params(
+                           s.controller, s.theta_nominal),
+                       pack=lambda prm: _family("proposed").pack_proposed(prm),
+                       block=lambda s: _family("proposed").proposed_block(s.controller,
+                                                                          s.theta_nominal),
                        sampled_law=_proposed_sampled),
         _fac_spec("fac", ppf=False),
         _fac_spec("fac-ppf", ppf=True),
-        ControllerSpec("held", _c.HELD_OUTPUTS, kernel="held", pack=_c.pack_held,
-                       block_params=lambda s: _c.held_params(),
-                       block=lambda s: _c.held_block())):
+        ControllerSpec("held", HELD_OUTPUTS, kernel="held",
+                       pack=lambda prm: _family("held").pack_held(prm),
+                       block_params=lambda s: _family("held").held_params(),
+                       block=lambda s: _family("held").held_block())):
     register_controller(_spec)

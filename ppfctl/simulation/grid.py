@@ -11,7 +11,7 @@ import numpy as np
 from ..blocks.plant import pack_plant
 from ..blocks.reference import pack_reference
 from ..engine.contract import BREACH, MAX_STEPS, OK, STEP_UNDERFLOW
-from ..engine.rhs import KERNELS, ROAD_KINDS
+from ..loop.layout import KERNELS, ROAD_KINDS
 from ..loop.registry import ControllerSpec
 from ..params.roads import BumpRoad, FileRoad, RandomRoad
 from ..params.scenario import Scenario
@@ -71,8 +71,8 @@ def packed_loop(spec: ControllerSpec, scn: Scenario, params: dict) -> tuple:
     """The compiled engine's ``(kinds, pp, pr, pc, pw, pd)`` of a loop.
 
     From the loop's ``params`` (:func:`~ppfctl.loop.closedloop.loop_params`): the
-    road and controller kernel codes (:data:`ppfctl.engine.rhs.ROAD_KINDS`,
-    :data:`~ppfctl.engine.rhs.KERNELS`) and the packed vectors of the plant,
+    road and controller kernel codes (:data:`ppfctl.loop.layout.ROAD_KINDS`,
+    :data:`~ppfctl.loop.layout.KERNELS`) and the packed vectors of the plant,
     reference, controller (:meth:`~ppfctl.loop.registry.ControllerSpec.packed`),
     road and disturbance.
     """

@@ -13,11 +13,11 @@ A sampled run is a loop over the sample intervals :math:`[t_k, t_{k+1})`:
 2. the funnels are checked on what the controller reads: a breach stops the
    run (or is clipped, ``controller.on_breach``), as in the continuous engine;
 3. the controller's own kernel (:func:`~ppfctl.blocks.controllers.proposed.proposed_law`,
-   :func:`~ppfctl.blocks.controllers.proposed.fac_law`; passive: 0) computes :math:`u_k`,
+   :func:`~ppfctl.blocks.controllers.fac.fac_law`; passive: 0) computes :math:`u_k`,
    saturated at ``controller.u_max``;
 4. the plant, reference and road are integrated over the interval by the
    default engine's :func:`~ppfctl.engine.driver.integrate` with the controller
-   kind ``"held"``, whose force is :func:`~ppfctl.blocks.controllers.proposed.held_force`:
+   kind ``"held"``, whose force is :func:`~ppfctl.blocks.controllers.held.held_force`:
    :math:`u_k`, or the exact lag response
    :math:`F(t) = u_k + (F_k - u_k)e^{-2\\pi f_a(t - t_k)}`;
 5. the FAC's weights take one step of their adaptive law with the sampled
@@ -36,7 +36,7 @@ discrete states.
 
 ``engine="control"`` runs the same loop with python-control: each interval is
 a :func:`control.input_output_response` of :func:`held_loop`, whose controller
-block is the held command (:func:`~ppfctl.blocks.controllers.proposed.held_block`) with the
+block is the held command (:func:`~ppfctl.blocks.controllers.held.held_block`) with the
 interval's parameters. It is slow (tens of milliseconds per sample) and meant
 for cross-checks on short horizons.
 """
@@ -54,13 +54,13 @@ from ..engine.rhs import funnel_ratio
 from ..engine.driver import integrate, load_integrate
 from ..engine.contract import METHODS as METHOD_CODES
 from ..loop.closedloop import loop_params, output_labels, state_labels, wire
-from ..blocks.controllers.proposed import (H_F0, H_T0, H_U, held_block, held_force,
-                                           held_params, pack_held, unpack_held)
+from ..blocks.controllers.held import (H_F0, H_T0, H_U, held_block, held_force, held_params,
+                                       pack_held, unpack_held)
 from ..params.model import ActuatorParams
 from ..params.roads import RandomRoad
 from ..params.scenario import Scenario
-from ..blocks.plant import PLANT_STATES
-from ..blocks.reference import REFERENCE_STATES
+from ..blocks.signals import PLANT_STATES
+from ..blocks.signals import REFERENCE_STATES
 from ..loop.registry import ControllerSpec, get_controller, resolve_controller
 from ..jit import load as _jit_load
 from .options import DENSE_METHODS, SCIPY_METHODS, validate_options
@@ -142,7 +142,7 @@ def sample_instants(actuator: ActuatorParams, duration: float,
 def held_loop(scenario: Scenario, name: str = "sampled_loop") -> control.InterconnectedSystem:
     """The closed loop of :func:`ppfctl.closed_loop` with the held-command block.
 
-    Its controller block is :func:`~ppfctl.blocks.controllers.proposed.held_block`, a function
+    Its controller block is :func:`~ppfctl.blocks.controllers.held.held_block`, a function
     of time whose parameters (``controller.t0``, ``controller.u_cmd``,
     ``controller.f0``, ``controller.lag_rate``) a sampled run sets per
     interval; its outputs and states are those of the passive loop.

@@ -66,7 +66,7 @@ def _eq41_result():
 
 @claim("eq48", "eq. (45)-(48)", "with eq. (45) and eq. (46), w_hat2_dot = -s2 phi2, "
        "V_s_dot = -gamma1 s1^2 - gamma2 s2^2",
-       "As eq41: the corrected sign in ppfctl.blocks.controllers.proposed.fac_update.",
+       "As eq41: the corrected sign in ppfctl.blocks.controllers.fac.fac_update.",
        check=_check_law((s1, s2, g1, g2)), mutate=lambda s: -s)
 def _eq48():
     return -1
