@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 import sympy as sp
 
+from ppfctl.analysis.bounds import lemma1_bound
 from ppfctl.analysis.symbolic import (CLAIMS, STATUSES, check_claim, check_claims,
-                                      errata_markdown, lemma1_bound, summary_counts,
-                                      tyre_load_bound)
+                                      errata_markdown, summary_counts, tyre_load_bound)
 from ppfctl.analysis.symbolic.units import DimensionMismatch, dimension, kg, m, s
 
 EXPECTED = {

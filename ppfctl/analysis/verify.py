@@ -15,7 +15,7 @@ import numpy as np
 from ..loop.closedloop import closed_loop, loop_params, state_labels
 from ..blocks.controllers.proposed import pack_proposed, proposed_law
 from ..params.scenario import Scenario
-from .symbolic import lemma1_bound
+from .bounds import lemma1_bound
 
 __all__ = ["Condition", "VerificationReport", "initial_conditions", "least_stable_mode",
            "local_stability", "verify"]

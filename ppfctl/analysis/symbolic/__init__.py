@@ -30,12 +30,11 @@ from __future__ import annotations
 import re
 
 from . import transform, lyapunov, tyre, fac, appendix, units, invariant  # noqa: F401  (register claims)
-from .appendix import lemma1_bound
 from .core import REGISTRY, STATUSES, Claim, Spec, Verdict
 from .tyre import tyre_load_bound
 
 __all__ = ["Claim", "Spec", "Verdict", "CLAIMS", "STATUSES", "check_claims", "check_claim",
-           "tyre_load_bound", "lemma1_bound", "errata_markdown", "summary_counts"]
+           "tyre_load_bound", "errata_markdown", "summary_counts"]
 
 #: Every claim by id, in report order.
 CLAIMS: dict[str, Spec] = REGISTRY

@@ -7,6 +7,7 @@ import numpy as np
 import sympy as sp
 
 from ...params.model import BioinspiredParams
+from ..bounds import lemma1_bound
 from .core import Verdict, claim, fmt, identity, passive_run
 
 M, g, kh, kv, L1, L2, mu1, mu2, nx = sp.symbols("M g k_h k_v L1 L2 mu1 mu2 n_x", positive=True)
@@ -34,44 +35,6 @@ def _dphi_dv():
         d = sp.solve(sp.diff(sp.sin(th + phi) - vv / L, vv), sp.Derivative(phi, vv))[0]
         out.append(d.subs(sp.cos(th + phi), sig / L))
     return out
-
-
-def lemma1_bound(ref: BioinspiredParams | None = None, y_norm: float | None = None) -> dict:
-    """Lemma 1's constants for Table 2 and the admissible bound on :math:`|\\ddot z_u|`.
-
-    :math:`\\vartheta = (L_1 + L_2)/(2 L_1 L_2)`,
-    :math:`\\zeta = \\min\\{\\mu_1 k_v/M^2, (\\mu_1/M + 2\\mu_2 n_x\\vartheta)/M\\}` and
-    :math:`\\delta \\le \\zeta\\|\\bar y\\|_2/\\sqrt{(\\mu_1/M)^2 + 4}`, with
-    :math:`\\|\\bar y\\|` at most its domain's radius
-    :math:`\\min(L_1\\sin\\theta_1, L_1(1 - \\sin\\theta_1))` unless given.
-
-    Parameters
-    ----------
-    ref : BioinspiredParams, optional
-        Table 2 by default.
-    y_norm : float, optional
-        :math:`\\|\\bar y\\|_2`; default the domain radius.
-
-    Returns
-    -------
-    dict
-        ``vartheta, zeta, y_radius, delta`` (SI numbers; Lemma 1 mixes units, see
-        claim ``units_lemma1``).
-
-    Examples
-    --------
-    >>> from ppfctl.analysis.symbolic import lemma1_bound
-    >>> round(lemma1_bound()["vartheta"], 6)
-    7.5
-    """
-    ref = BioinspiredParams() if ref is None else ref
-    vt = (ref.L1 + ref.L2) / (2 * ref.L1 * ref.L2)
-    zeta = min(ref.mu1 / ref.M ** 2 * ref.k_v,
-               (ref.mu1 / ref.M + 2 * ref.mu2 * ref.n_x * vt) / ref.M)
-    radius = min(ref.L1 * math.sin(ref.theta1), ref.L1 * (1 - math.sin(ref.theta1)))
-    y_norm = radius if y_norm is None else y_norm
-    delta = zeta * y_norm / math.sqrt((ref.mu1 / ref.M) ** 2 + 4)
-    return {"vartheta": vt, "zeta": zeta, "y_radius": radius, "delta": delta}
 
 
 yr, yrd, yrdd, zudd, dy = sp.symbols("y_r yr_dot yr_ddot zu_ddot Delta_y", real=True)
