@@ -23,7 +23,7 @@ import matplotlib.pyplot as plt
 
 import ppfctl
 from ppfctl.analysis import comfort
-from ppfctl.plotting import runs as plotting
+from ppfctl.plotting.spectra import plot_bode, plot_psd, plot_transmissibility, plot_weighting
 from ppfctl.params.presets import preset
 
 runs = {c: ppfctl.simulate("random", c, speed_kmh=100, seed=0, duration=30.0)
@@ -51,7 +51,7 @@ for name, r in runs.items():
 labels = list(runs)
 results = list(runs.values())
 fig, axes = plt.subplots(2, 1, figsize=(8, 7), sharex=True)
-plotting.plot_psd(results, labels, ax=axes, title="random road, 100 km/h, seed 0")
+plot_psd(results, labels, ax=axes, title="random road, 100 km/h, seed 0")
 
 # %%
 # Transmissibility
@@ -61,18 +61,18 @@ plotting.plot_psd(results, labels, ax=axes, title="random road, 100 km/h, seed 0
 # segment, so its coherence is 1 by construction and tells nothing.
 fig, axes = plt.subplots(2, 1, figsize=(8, 6), sharex=True,
                          gridspec_kw={"height_ratios": (3, 1)})
-plotting.plot_transmissibility(results, labels, ax=axes)
+plot_transmissibility(results, labels, ax=axes)
 
 # %%
 # Bode plots of the linearised models
 # -----------------------------------
 fig, axes = plt.subplots(2, 2, figsize=(11, 6), sharex=True)
-plotting.plot_bode(ax=axes)
+plot_bode(ax=axes)
 
 # %%
 # The weighting filter against ISO 2631-1 Table 3
 # -----------------------------------------------
 fig, axes = plt.subplots(2, 1, figsize=(8, 6), sharex=True,
                          gridspec_kw={"height_ratios": (3, 1)})
-plotting.plot_weighting(ax=axes)
+plot_weighting(ax=axes)
 plt.show()

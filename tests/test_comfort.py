@@ -11,7 +11,8 @@ from scipy import signal
 
 import ppfctl
 from ppfctl.analysis import comfort
-from ppfctl.plotting import runs as plotting
+from ppfctl.plotting.figure import run_label
+from ppfctl.plotting.spectra import plot_bode, plot_psd, plot_transmissibility, plot_weighting
 from ppfctl.analysis.comfort import (WK_TABLE3, comfort_class, crest_factor, vdv,
                                      weighted_acceleration, weighted_rms, wk_filter, wk_sos)
 from ppfctl.analysis import frequency
@@ -361,22 +362,22 @@ def test_comfort_figures(tmp_path, passive30):
     assert not short.completed
     runs, labels = [passive30, short], ["passive", "proposed, k3 = 0.1"]
     for name, write in [
-        ("psd", lambda p: plotting.plot_psd(runs, labels, p)),
-        ("trans", lambda p: plotting.plot_transmissibility(runs, labels, p)),
-        ("bode", lambda p: plotting.plot_bode(p)),
-        ("wk", lambda p: plotting.plot_weighting(p, fs=500.0)),
+        ("psd", lambda p: plot_psd(runs, labels, p)),
+        ("trans", lambda p: plot_transmissibility(runs, labels, p)),
+        ("bode", lambda p: plot_bode(p)),
+        ("wk", lambda p: plot_weighting(p, fs=500.0)),
     ]:
         path = tmp_path / f"{name}.png"
         fig = write(path)
         assert isinstance(fig, Figure) and fig.axes
         assert path.stat().st_size > 10_000
-    assert plotting._label(short, "x").startswith("x (xi")   # names the breach
+    assert run_label(short, "x").startswith("x (xi")   # names the breach
 
 
 def test_figures_reject_mismatched_labels(passive30):
     with pytest.raises(ValueError, match=re.escape(
             "labels has 2 entries: must match the 1 results")):
-        plotting.plot_psd([passive30], ["a", "b"], "unused.png")
+        plot_psd([passive30], ["a", "b"], "unused.png")
 
 
 @pytest.mark.parametrize("module", [comfort, frequency], ids=lambda m: m.__name__)

@@ -18,7 +18,7 @@ from typing import Any, Callable, Sequence
 
 from ..params.presets import preset
 from ..params.scenario import Scenario, paper_scenario, plant_mismatch
-from ..plotting.runs import _figure, _finish
+from ..plotting.figure import figure_axes, finish_figure
 from ..loop.registry import get_controller
 from ..simulation.simulate import simulate
 from .sweep import run_batch
@@ -236,7 +236,7 @@ def plot_degradation(rows: Sequence[dict], path: str | os.PathLike | None = None
     panels = (("rms_acc", "RMS sprung acc. [m/s$^2$]", True),
               ("t_stop", "run ends at [s]", True),
               ("max_tyre_load_ratio", "max. tyre-load ratio", True))
-    fig, axes = _figure(ax, (1, 3), (12, 3.8))
+    fig, axes = figure_axes(ax, (1, 3), (12, 3.8))
     axes = axes[0]
     for i, name in enumerate(dict.fromkeys(r["system"] for r in rows)):
         pts = sorted((rates[r["condition"]], r) for r in rows
@@ -265,5 +265,5 @@ def plot_degradation(rows: Sequence[dict], path: str | os.PathLike | None = None
     axes[1].axhline(max(r["t_stop"] for r in rows), color="grey", lw=0.8, ls=":")
     axes[2].axhline(1.0, color="grey", lw=0.8, ls=":")
     axes[0].legend(fontsize=8)
-    return _finish(fig, ax, path,
+    return finish_figure(fig, ax, path,
                    "Random road: zero-order hold (open markers: the run stopped)")
