@@ -24,26 +24,31 @@ except ImportError:  # pragma: no cover - exercised by the pure-Python CI leg
 JIT_ENABLED = _numba is not None
 
 
+def _sources_digest(root: str) -> str:
+    """SHA-256 over every ``*.py`` below `root`, at any depth, with its path."""
+    digest = hashlib.sha256()
+    for path in sorted(glob.glob(os.path.join(root, "**", "*.py"), recursive=True)):
+        with open(path, "rb") as fh:
+            digest.update(os.path.relpath(path, root).encode() + b"\0" + fh.read())
+    return digest.hexdigest()
+
+
 def _drop_stale_cache() -> None:
-    """Delete numba's cached machine code when a compiled module's source changed.
+    """Delete numba's cached machine code when any source of the package changed.
 
     numba keys a cache entry on the timestamp of the function's own file only;
     a constant or kernel imported from another module is frozen into the
-    compiled code, so editing ``controllers.py`` would leave a stale
-    ``integrators`` entry behind. A hash over all sources, subpackages
-    included, decides instead.
+    compiled code, so editing a controller family's kernel, or a constant of
+    ``loop/layout.py`` or ``engine/contract.py`` that holds no compiled
+    function itself, would leave a stale ``engine`` entry behind. A hash over
+    every module of the package, at any depth, and its path decides instead.
     """
     here = os.path.dirname(os.path.abspath(__file__))
-    digest = hashlib.sha256()
-    for path in sorted(glob.glob(os.path.join(here, "**", "*.py"), recursive=True)):
-        with open(path, "rb") as fh:
-            text = fh.read()
-        if b"@jit" in text:  # only compiled modules (and what they import) matter
-            digest.update(text)
+    digest = _sources_digest(here)
     stamp = os.path.join(here, "__pycache__", "numba-sources.sha256")
     try:
         with open(stamp) as fh:
-            if fh.read() == digest.hexdigest():
+            if fh.read() == digest:
                 return
     except OSError:
         pass
@@ -53,7 +58,7 @@ def _drop_stale_cache() -> None:
             os.remove(path)
         os.makedirs(os.path.dirname(stamp), exist_ok=True)
         with open(stamp, "w") as fh:
-            fh.write(digest.hexdigest())
+            fh.write(digest)
     except OSError:
         pass
 

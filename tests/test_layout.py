@@ -269,3 +269,24 @@ def test_public_names_resolve(name):
     import ppfctl
 
     assert name in ppfctl.__all__ and callable(getattr(ppfctl, name))
+
+
+def test_numba_cache_key_covers_every_module(tmp_path):
+    """An edit of a module without compiled code (its constants are frozen into
+    the compiled callers) or deep in a subpackage changes the key."""
+    from ppfctl.jit import _sources_digest
+
+    (tmp_path / "sub" / "deeper").mkdir(parents=True)
+    (tmp_path / "kernels.py").write_text("@jit\ndef f(x):\n    return x + OFFSET\n")
+    (tmp_path / "sub" / "layout.py").write_text("OFFSET = 6\n")
+    (tmp_path / "sub" / "deeper" / "codes.py").write_text("CODES = {}\n")
+    keys = [_sources_digest(str(tmp_path))]
+    (tmp_path / "sub" / "layout.py").write_text("OFFSET = 7\n")
+    keys.append(_sources_digest(str(tmp_path)))
+    (tmp_path / "sub" / "deeper" / "codes.py").write_text("CODES = {'zr': 6}\n")
+    keys.append(_sources_digest(str(tmp_path)))
+    (tmp_path / "sub" / "deeper" / "codes.py").rename(tmp_path / "sub" / "codes.py")
+    keys.append(_sources_digest(str(tmp_path)))
+    assert len(set(keys)) == 4
+    assert _sources_digest(str(tmp_path)) == keys[-1]
+
