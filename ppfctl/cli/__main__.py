@@ -3,4 +3,5 @@ import sys
 
 from .app import main
 
-sys.exit(main())
+if __name__ == "__main__":  # not when a doctest collector imports the module
+    sys.exit(main())

@@ -32,19 +32,19 @@ Methods
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
 from ..jit import jit, load
-from .common import _copy, _finite, _jacobian_into
+from .common import _copy, _finite
 from .contract import BREACH, COMMON, FULL, MAX_STEPS, NONFINITE, OK, STEP_UNDERFLOW
 from .explicit import _dopri5_step, _fixed_step, _hermite_into
-from .radau import _CUR_JAC, _radau_attempt, _radau_work
-from .rhs import (_FAC, _FILE_ROAD, _funnel_ratio, _rhs_call, _work_len, rhs_into,
-                  sample_outputs)
+from .radau import _radau_attempt, _radau_start, _radau_work
+from .rhs import _FAC, _FILE_ROAD, _funnel_ratio, _work_len, rhs_into, sample_outputs
 from .rosenbrock import _ros23_step
 
-__all__ = ["integrate"]
+__all__ = ["Integration", "integrate", "load_integrate"]
 
 
 @jit
@@ -71,6 +71,33 @@ def _record(T, XS, OM, k, t, x, omega):
     for j in range(x.size):
         XS[j, k] = x[j]
     OM[k] = omega
+
+
+class Integration(NamedTuple):
+    """What :func:`integrate` returns: the record of a run and how it ended."""
+
+    #: Recorded times, up to the last output instant reached.
+    T: np.ndarray
+    #: Outputs at those times, ``(nout, n)``.
+    Y: np.ndarray
+    #: States at those times, ``(nstates, n)``.
+    X: np.ndarray
+    #: ``OK``, ``BREACH``, ``STEP_UNDERFLOW``, ``NONFINITE`` or ``MAX_STEPS``
+    #: (:mod:`ppfctl.engine.contract`).
+    status: int
+    #: Time at which the run stopped early; NaN if it did not.
+    t_event: float
+    #: Funnel step (1-3) that stopped it, or the one nearest its wall.
+    step_index: int
+    #: First instant a funnel was breached (NaN if never); with ``clip`` the run
+    #: goes on after it.
+    breach_t: float
+    #: The funnel step of that breach (0 if never).
+    breach_step: int
+    #: Largest :math:`|\\xi_i|/\\delta_i` seen at accepted steps.
+    worst_ratio: float
+    #: ``[accepted, rejected, rhs evaluations]``.
+    counters: np.ndarray
 
 
 def integrate(method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_max,
@@ -113,28 +140,15 @@ def integrate(method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_max,
 
     Returns
     -------
-    T, Y, X : ndarrays
-        Recorded times, outputs (nout, n) and states (nstates, n), up to the
-        last output instant reached.
-    status : int
-        ``OK``, ``BREACH``, ``STEP_UNDERFLOW``, ``NONFINITE``, ``MAX_STEPS``.
-    t_event : float
-        Time at which the run stopped early; NaN if it did not.
-    step_index : int
-        Funnel step (1-3) that stopped it, or the one nearest its wall.
-    breach_t, breach_step : float, int
-        First instant a funnel was breached and its step (NaN, 0 if never);
-        with ``clip`` the run goes on after it.
-    worst_ratio : float
-        Largest :math:`|\\xi_i|/\\delta_i` seen at accepted steps.
-    counters : ndarray
-        ``[accepted, rejected, rhs evaluations]``.
+    Integration
+        The record and how the run ended (the compiled entry points return
+        the same fields as a plain tuple: numba takes no class here).
     """
     args = (method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_max, max_steps,
             clip, kinds, pp, pr, pc, pw, pd, nout)
     if callbacks is not None:
-        return _integrate_user(*args, callbacks)
-    return _entry(method, kinds)(*args)
+        return Integration(*_integrate_user(*args, callbacks))
+    return Integration(*_entry(method, kinds)(*args))
 
 
 def _entry(method, kinds):
@@ -226,13 +240,10 @@ def _integrate(full, method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_
     fixed = method == 2 or method == 3
     order = 3.0 if method == 0 else 5.0
     # Radau's state and work arrays (unused by the other methods)
-    st, J, LUr, LUc, pivr, pivc, Q, y_old, B, scale, ZE, Xs, fs, fr, dr, fc, dc = \
-        _radau_work(n)
+    rw = _radau_work(n)
     if method == 4:
-        _rhs_call(f, t, X, seg_omega[0], kinds, pp, pr, pc, pw, pd, work, full)
-        _jacobian_into(J, t, X, f, seg_omega[0], kinds, pp, pr, pc, pw, pd, work, full, Xs,
-                       fs, atol, rtol)
-        st[_CUR_JAC] = 1.0
+        _radau_start(rw, t, X, f, seg_omega[0], kinds, pp, pr, pc, pw, pd, work, full, atol,
+                     rtol)
     newton_tol = max(10.0 * 2.220446049250313e-16 / rtol, min(0.03, rtol ** 0.5))
     t_prev = t
     K = np.empty((7, n))  # dopri5's stage slopes and work vector
@@ -250,10 +261,9 @@ def _integrate(full, method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_
             elif hs > 0.5 * span and not fixed:
                 hs = 0.5 * span  # two even steps rather than a sliver
             if method == 4:
-                acc, h_next, nf = _radau_attempt(
-                    t, X, f, hs, Xn, fn, st, J, LUr, LUc, pivr, pivc, Q, y_old, B, scale,
-                    ZE, Xs, fs, fr, dr, fc, dc, rtol, atol, newton_tol, om, kinds, pp, pr,
-                    pc, pw, pd, work, full)
+                acc, h_next, nf = _radau_attempt(t, X, f, hs, Xn, fn, rw, rtol, atol,
+                                                 newton_tol, om, kinds, pp, pr, pc, pw, pd,
+                                                 work, full)
                 nfev += nf
                 err = 0.0 if acc else 2.0
             elif method == 1:

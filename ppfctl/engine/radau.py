@@ -143,17 +143,29 @@ def _radau_work(n):
 
 
 @jit
-def _radau_attempt(t, X, f, h, Xn, fn, st, J, LUr, LUc, pivr, pivc, Q, y_old, B, scale,
-                   ZE, Xs, fs, fr, dr, fc, dc, rtol, atol, newton_tol, omega, kinds, pp,
-                   pr, pc, pw, pd, work, full):
+def _radau_start(rw, t, X, f, omega, kinds, pp, pr, pc, pw, pd, work, full, atol, rtol):
+    """Start Radau at ``(t, X)``: ``f = f(t, X)`` and the Jacobian there, into
+    ``f`` and :func:`_radau_work`'s ``rw``."""
+    st, J, Xs, fs = rw[0], rw[1], rw[11], rw[12]
+    _rhs_call(f, t, X, omega, kinds, pp, pr, pc, pw, pd, work, full)
+    _jacobian_into(J, t, X, f, omega, kinds, pp, pr, pc, pw, pd, work, full, Xs, fs, atol,
+                   rtol)
+    st[_CUR_JAC] = 1.0
+
+
+@jit
+def _radau_attempt(t, X, f, h, Xn, fn, rw, rtol, atol, newton_tol, omega, kinds, pp, pr, pc,
+                   pw, pd, work, full):
     """Try one Radau step of size h from ``(t, X)`` with ``f = f(t, X)``.
 
     Returns ``(accepted, h_next, rhs_evaluations)``; an accepted step leaves
-    the new state and its derivative in ``Xn`` and ``fn``. The Jacobian, LU
-    factors, dense output and step history live in ``st``, ``J``, ``LUr``,
-    ``LUc``, ``pivr``, ``pivc``, ``Q``, ``y_old`` and are updated in place; the
-    others are work arrays (:func:`_radau_work`).
+    the new state and its derivative in ``Xn`` and ``fn``. ``rw`` is the
+    method's state, :func:`_radau_work`'s tuple: the Jacobian, LU factors,
+    dense output and step history (``st``, ``J``, ``LUr``, ``LUc``, ``pivr``,
+    ``pivc``, ``Q``, ``y_old``) are updated in place; the others are work
+    arrays.
     """
+    st, J, LUr, LUc, pivr, pivc, Q, y_old, B, scale, ZE, Xs, fs, fr, dr, fc, dc = rw
     n = X.size
     nfev = 0
     # Newton's starting point: the previous step's collocation polynomial

@@ -70,10 +70,12 @@ def simulate_continuous(scn: Scenario, spec: ControllerSpec, *, engine: str = "d
     callbacks, compile_s = spec.callbacks()
     compile_s += load_integrate(*args, callbacks=callbacks)
     with Stopwatch(compile_s) as timing:
-        T, Y, XS, status, t_event, step_index, breach_t, breach_step, worst, counters = \
-            integrate(*args, callbacks=callbacks)
+        run = integrate(*args, callbacks=callbacks)
+    T, Y, XS, worst, breach_t, breach_step = (run.T, run.Y, run.X, run.worst_ratio,
+                                              run.breach_t, run.breach_step)
+    counters = run.counters
     X_last = XS[:, -1] if XS.shape[1] else None
-    completed, message, breach = stop_report(status, t_event, step_index, worst,
+    completed, message, breach = stop_report(run.status, run.t_event, run.step_index, worst,
                                              scn, X_last, clip)
     if spec.kernel == "user" and spec.funnels:
         T, Y, XS, worst, cut = _cut_at_user_breach(spec, scn, labels, T, Y, XS)

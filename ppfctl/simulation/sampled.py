@@ -203,11 +203,13 @@ def _default_stepper(scn, params, method, rtol, atol, h, h_max, max_steps,
                 int(max(1, max_steps - used[0])), False, kinds, pp, pr, pc, pw, pd, nout)
         if load:
             return load_integrate(*args)
-        T, Y, XS, status, t_event, _, _, _, _, counters = integrate(*args)
+        run = integrate(*args)
+        T, Y, XS, counters = run.T, run.Y, run.X, run.counters
         used[0] += int(counters[0] + counters[1])
-        if status == OK:
-            return T[:-1], Y[:, :-1], XS[:, :-1], XS[:, -1].copy(), status, t_event, counters
-        return T, Y, XS, None, status, t_event, counters
+        if run.status == OK:
+            return T[:-1], Y[:, :-1], XS[:, :-1], XS[:, -1].copy(), run.status, run.t_event, \
+                counters
+        return T, Y, XS, None, run.status, run.t_event, counters
 
     return t_out, step
 
