@@ -13,6 +13,8 @@ import hashlib
 import os
 import time
 
+__all__ = ["JIT_ENABLED", "jit", "load"]
+
 try:  # numba is a hard requirement of setup.cfg; the fallback keeps the code importable
     if os.environ.get("PPFCTL_DISABLE_JIT", "") not in ("", "0"):
         raise ImportError("disabled by PPFCTL_DISABLE_JIT")

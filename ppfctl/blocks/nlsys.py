@@ -12,6 +12,8 @@ from typing import Callable, Mapping
 import control
 import numpy as np
 
+__all__ = ["make_block"]
+
 
 def make_block(update: Callable | None, output: Callable,
                pack: Callable[[Mapping], np.ndarray], *, name: str, inputs,

@@ -98,7 +98,7 @@ def plant_update(t, x, u, p):
 
 @jit
 def plant_output_into(y, x, force, zr, zr_dot, w, p):
-    """Write :data:`PLANT_OUTPUTS` into ``y[0:12]`` (kernel of :func:`plant_output`)."""
+    """Write :data:`~ppfctl.blocks.signals.PLANT_OUTPUTS` into ``y[0:12]`` (kernel of :func:`plant_output`)."""
     fs, fd, ft, fb = plant_forces(x, zr, zr_dot, p)
     a_s, a_u = plant_accelerations(x, force, zr, zr_dot, w, p)
     for j in range(4):
@@ -115,7 +115,7 @@ def plant_output_into(y, x, force, zr, zr_dot, w, p):
 
 @jit
 def plant_output(t, x, u, p):
-    """Outputs :data:`PLANT_OUTPUTS` for inputs ``u = [u, zr, zr_dot, w]``."""
+    """Outputs :data:`~ppfctl.blocks.signals.PLANT_OUTPUTS` for inputs ``u = [u, zr, zr_dot, w]``."""
     y = np.empty(12)
     plant_output_into(y, x, u[0], u[1], u[2], u[3], p)
     return y
@@ -137,8 +137,8 @@ def plant_block(params: SuspensionParams | None = None, name: str = "plant"
     Returns
     -------
     control.NonlinearIOSystem
-        Inputs :data:`PLANT_INPUTS`, states :data:`PLANT_STATES`, outputs
-        :data:`PLANT_OUTPUTS`.
+        Inputs :data:`~ppfctl.blocks.signals.PLANT_INPUTS`, states :data:`~ppfctl.blocks.signals.PLANT_STATES`, outputs
+        :data:`~ppfctl.blocks.signals.PLANT_OUTPUTS`.
 
     Examples
     --------

@@ -107,7 +107,7 @@ def integrate(method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_max,
     Parameters
     ----------
     method : int
-        Index into :data:`METHODS`.
+        Index into :data:`~ppfctl.engine.contract.METHODS`.
     stops : ndarray
         Increasing instants; no step crosses one (input discontinuities, and
         the output instants for methods without dense output).
@@ -129,7 +129,7 @@ def integrate(method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_max,
     clip : bool
         The controller clips xi; a breach is recorded but does not stop.
     kinds, pp, pr, pc, pw, pd : ndarrays
-        Road and controller kernel codes (:data:`ROAD_KINDS`, :data:`KERNELS`)
+        Road and controller kernel codes (:data:`~ppfctl.loop.layout.ROAD_KINDS`, :data:`~ppfctl.loop.layout.KERNELS`)
         and the packed parameters of the plant, reference, controller, road
         and disturbance.
     nout : int
@@ -194,7 +194,7 @@ def _integrate_user(method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_m
 @jit
 def _integrate(full, method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_max,
                max_steps, clip, kinds, pp, pr, pc, pw, pd, nout):
-    """:func:`integrate`, compiled once for :data:`FULL` and once for :data:`COMMON`."""
+    """:func:`integrate`, compiled once for :data:`~ppfctl.engine.contract.FULL` and once for :data:`~ppfctl.engine.contract.COMMON`."""
     n = X0.size
     nrec = t_out.size
     # the samples' times, states (signal-major: each state one contiguous row,

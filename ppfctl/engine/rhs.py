@@ -10,7 +10,7 @@ plain Python when numba is absent).
 Controllers
 -----------
 The controller's kernel is chosen by its spec (:mod:`ppfctl.loop.registry`), not
-by its name: the built-ins' kernels (:data:`KERNELS`) are compiled into the
+by its name: the built-ins' kernels (:data:`~ppfctl.loop.layout.KERNELS`) are compiled into the
 engine and inlined into the right-hand side, as before the registry; a
 user's kernels reach it as numba first-class functions, C callbacks of one
 signature (:mod:`ppfctl.loop.userkernels`), carried in place of ``full``. The
@@ -79,7 +79,7 @@ def _fac_force(t, X, road_kind, pc, work):
 
 
 def _builtin_full(full):
-    """True for :data:`FULL`: the FAC, the file road and the other methods are
+    """True for :data:`~ppfctl.engine.contract.FULL`: the FAC, the file road and the other methods are
     compiled in. False for a user's callbacks, so that their loop compiles
     none of the FAC's out-of-line calls (whose reference counts would cost
     the loop 3x its time, measured in ``benchmarks/``), and for COMMON."""
@@ -88,7 +88,7 @@ def _builtin_full(full):
 
 def _callback(full, i, t, X, work, pc, out):
     """Call callback ``full[i]`` of a user's kernels (:mod:`ppfctl.loop.userkernels`)
-    on the arrays; nothing when ``full`` is :data:`COMMON` or :data:`FULL`.
+    on the arrays; nothing when ``full`` is :data:`~ppfctl.engine.contract.COMMON` or :data:`~ppfctl.engine.contract.FULL`.
 
     The pure-Python leg's callbacks take the arrays; compiled, the choice is
     made on the type of ``full`` (an overload), so the built-ins' code has no
@@ -131,7 +131,7 @@ if JIT_ENABLED:
 
 @jit(inline=True)
 def _measure(work, X, zr, zr_dot, w, pc):
-    """A user's controller's measurements into ``work[:n]`` (codes :data:`SIGNAL_CODES`)."""
+    """A user's controller's measurements into ``work[:n]`` (codes :data:`~ppfctl.loop.layout.SIGNAL_CODES`)."""
     for i in range(int(pc[U_NU])):
         c = int(pc[U_HEAD + i])
         if c < X_CONTROLLER:
@@ -165,7 +165,7 @@ def _work_len(n, kinds, pc):
 def _force(t, X, zr, zr_dot, w, road_kind, ctrl_kind, pc, work, full):
     """The controller's force (passive: 0; held: the sampled command through the lag).
 
-    ``full`` is :data:`COMMON`, :data:`FULL`, or a user's ``(update, output)``
+    ``full`` is :data:`~ppfctl.engine.contract.COMMON`, :data:`~ppfctl.engine.contract.FULL`, or a user's ``(update, output)``
     callbacks, which compile the FULL code as well.
     """
     if ctrl_kind == 1:
@@ -207,7 +207,7 @@ def rhs_into(dX, t, X, omega, kinds, pp, pr, pc, pw, pd, work, full):
 
     The signal flow of :func:`ppfctl.closed_loop`, through the blocks' own
     kernels, without allocating: ``work`` (at least as long as ``X``) holds
-    the FAC's basis vector. ``full`` (:data:`FULL` or :data:`COMMON`) says
+    the FAC's basis vector. ``full`` (:data:`~ppfctl.engine.contract.FULL` or :data:`~ppfctl.engine.contract.COMMON`) says
     whether the FAC and the file road are compiled in.
     """
     road_kind = kinds[0]

@@ -12,12 +12,12 @@ __all__ = ["json_default", "drop_partial_line"]
 
 
 def json_default(v):
-    """``default=`` of :func:`json.dump` for NumPy scalars (their Python value).
+    """``default=`` of ``json.dump`` for NumPy scalars (their Python value).
 
     Raises
     ------
     TypeError
-        Anything else, as :func:`json.dump` does.
+        Anything else, as ``json.dump`` does.
 
     Examples
     --------

@@ -11,6 +11,8 @@ import sympy as sp
 
 from .core import Verdict, claim
 
+__all__ = ["DimensionMismatch", "dimension"]
+
 kg, m, s = sp.symbols("kg m s", positive=True)
 N = kg * m / s ** 2
 ONE = sp.Integer(1)

@@ -208,7 +208,7 @@ def fac_update(t, x, u, p):
 
 @jit
 def fac_output(t, x, u, p):
-    """Outputs :data:`FAC_OUTPUTS`, or :data:`FAC_PPF_OUTPUTS` with the PPF."""
+    """Outputs :data:`~ppfctl.blocks.signals.FAC_OUTPUTS`, or :data:`~ppfctl.blocks.signals.FAC_PPF_OUTPUTS` with the PPF."""
     phi = np.empty(x.size)
     r = fac_law(t, u, x, p, phi)
     n = 5 if p[F_PPF_ON] != 0.0 else 4
@@ -243,8 +243,8 @@ def fac_block(params=None, theta: float = 1 / 240.0, name: str = "controller",
     -------
     control.NonlinearIOSystem
         States: the rule weights ``w0 .. w{n^2-1}``; inputs
-        :data:`~ppfctl.blocks.signals.CONTROLLER_INPUTS`; outputs :data:`FAC_OUTPUTS` (with `ppf`:
-        :data:`FAC_PPF_OUTPUTS`).
+        :data:`~ppfctl.blocks.signals.CONTROLLER_INPUTS`; outputs :data:`~ppfctl.blocks.signals.FAC_OUTPUTS` (with `ppf`:
+        :data:`~ppfctl.blocks.signals.FAC_PPF_OUTPUTS`).
 
     Examples
     --------

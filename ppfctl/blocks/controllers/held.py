@@ -100,7 +100,7 @@ def held_block(name: str = "controller", **held) -> control.NonlinearIOSystem:
     Returns
     -------
     control.NonlinearIOSystem
-        No inputs or states; output :data:`HELD_OUTPUTS`.
+        No inputs or states; output :data:`~ppfctl.blocks.signals.HELD_OUTPUTS`.
 
     Examples
     --------

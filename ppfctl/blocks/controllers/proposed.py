@@ -133,7 +133,7 @@ def proposed_output(t, x, u, p):
     Returns
     -------
     ndarray, shape (12,)
-        :data:`PROPOSED_OUTPUTS`; NaN from the first step whose
+        :data:`~ppfctl.blocks.signals.PROPOSED_OUTPUTS`; NaN from the first step whose
         :math:`\\xi` is outside its funnel (unless clipping).
     """
     r = proposed_law(t, u, p)
@@ -190,7 +190,7 @@ def proposed_block(params: ControllerParams | None = None, theta: float = 1 / 24
     Returns
     -------
     control.NonlinearIOSystem
-        Inputs :data:`~ppfctl.blocks.signals.CONTROLLER_INPUTS`, outputs :data:`PROPOSED_OUTPUTS`,
+        Inputs :data:`~ppfctl.blocks.signals.CONTROLLER_INPUTS`, outputs :data:`~ppfctl.blocks.signals.PROPOSED_OUTPUTS`,
         no states.
 
     Examples
