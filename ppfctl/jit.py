@@ -5,6 +5,11 @@ arrays. :func:`jit` compiles them with numba when it is installed (and
 ``PPFCTL_DISABLE_JIT`` is not set); otherwise it returns the function
 unchanged, so the python-control blocks and the fast engine always run the
 very same code.
+
+At the package's root, not in :mod:`ppfctl.engine`: the blocks, a user's
+kernels (:mod:`ppfctl.loop.userkernels`) and the engine all compile with it,
+and the engine builds on the blocks, so the engine is no place for what the
+blocks need.
 """
 from __future__ import annotations
 

@@ -215,8 +215,8 @@ def test_second_tune_simulates_nothing(tmp_path, monkeypatch):
     assert first.n_simulated > 0
     n_lines = sum(1 for _ in open(first.files["runs.jsonl"]))
     calls = []
-    # run_batch calls the module's run_one (``ppfctl.sweep`` itself is the function)
-    monkeypatch.setattr(sys.modules["ppfctl.sweep"], "run_one",
+    # run_batch calls its module's run_one
+    monkeypatch.setattr(sys.modules["ppfctl.studies.sweep"], "run_one",
                         lambda spec: calls.append(spec) or run_one(spec))
     second = tune(problem, tmp_path, **TINY_RUN)
     assert calls == [] and second.n_simulated == 0
@@ -411,14 +411,19 @@ def test_tiny_tune_end_to_end(tmp_path, capsys):
     assert code == 0, err
 
 
-def test_docstring_examples():
-    """The numpydoc examples of ppfctl.studies.tune.search run as written, and there are some."""
+@pytest.mark.parametrize("module, names", [
+    ("space", {"SearchSpace", "decode", "encode"}),
+    ("objective", {"assess", "prescreen"}),
+    ("search", {"tune"}),
+])
+def test_docstring_examples(module, names):
+    """The numpydoc examples of ppfctl.studies.tune run as written, and there are some."""
     import doctest
+    import importlib
 
-    import ppfctl.studies.tune.search
-
+    mod = importlib.import_module(f"ppfctl.studies.tune.{module}")
     with_examples = {t.name.rsplit(".", 1)[-1]
-                     for t in doctest.DocTestFinder().find(ppfctl.studies.tune.search) if t.examples}
-    assert {"SearchSpace", "assess", "decode", "encode", "prescreen", "tune"} <= with_examples
-    result = doctest.testmod(ppfctl.studies.tune.search, optionflags=doctest.ELLIPSIS)
+                     for t in doctest.DocTestFinder().find(mod) if t.examples}
+    assert names <= with_examples
+    result = doctest.testmod(mod, optionflags=doctest.ELLIPSIS)
     assert result.attempted > 0 and result.failed == 0

@@ -179,7 +179,7 @@ def warm_up(controllers: tuple = ("passive", "proposed", "fac")) -> dict:
 
     Examples
     --------
-    >>> from ppfctl.simulate import warm_up
+    >>> from ppfctl.simulation.simulate import warm_up
     >>> warm_up(("passive",))["passive"] >= 0.0
     True
     """
@@ -199,7 +199,7 @@ def simulate_summary(scenario: Scenario | str = "random", controller: str = "pro
     Examples
     --------
     >>> import ppfctl
-    >>> from ppfctl.simulate import simulate_summary
+    >>> from ppfctl.simulation.simulate import simulate_summary
     >>> s = simulate_summary("random", "passive", duration=1.0)
     >>> s["rms_acc"] == ppfctl.simulate("random", "passive", duration=1.0).metrics["rms_acc"]
     True

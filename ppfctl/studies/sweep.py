@@ -60,7 +60,7 @@ def parse_range(text: str, name: str, integer: bool = False) -> tuple:
 
     Examples
     --------
-    >>> from ppfctl.sweep import parse_range
+    >>> from ppfctl.studies.sweep import parse_range
     >>> parse_range("210:270:20", "plant.m_s")
     (210.0, 230.0, 250.0, 270.0)
     >>> parse_range("0:3", "--seeds", integer=True)
