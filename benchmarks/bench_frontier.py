@@ -6,7 +6,7 @@
 
 For a fixed LQR weighting (``--design``: a point of the frontier near an RMS
 tyre-load ratio of 0.2 at 100 km/h, or its knee) it simulates the cancelling law on the nonlinear
-car with python-control (``ppfctl.analysis.lqr.lqr_response``, slow: minutes per
+car with python-control (``ppfctl.blocks.controllers.lqr.lqr_response``, slow: minutes per
 50 s run) and prints, per speed, the mean over seeds of each RMS value beside
 :func:`ppfctl.analysis.covariance.covariance_metrics`, and the same for the passive car
 (the default engine; the passive car is nonlinear, the analysis linear).
@@ -20,7 +20,7 @@ import numpy as np
 import ppfctl
 from ppfctl.analysis.covariance import covariance_metrics
 from ppfctl.analysis.frontier import frontier, frontier_at, knee
-from ppfctl.analysis.lqr import lqr_design, lqr_response
+from ppfctl.blocks.controllers.lqr import lqr_design, lqr_response
 from ppfctl.analysis.signals import rms
 from ppfctl.params.scenario import paper_scenario
 

@@ -10,7 +10,7 @@ from numpy.testing import assert_allclose
 import ppfctl
 from ppfctl.analysis.covariance import covariance_metrics, output_psd
 from ppfctl.analysis.frontier import frontier, frontier_at, knee
-from ppfctl.analysis.lqr import (LQRDesign, RiccatiError, linearised_plant, lqr_design, lqr_force,
+from ppfctl.blocks.controllers.lqr import (LQRDesign, RiccatiError, linearised_plant, lqr_design, lqr_force,
                                 lqr_response, passive_design)
 from ppfctl.params.roads import BumpRoad
 from ppfctl.params.scenario import paper_scenario

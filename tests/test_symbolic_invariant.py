@@ -7,7 +7,7 @@ import pytest
 import sympy as sp
 
 from ppfctl.analysis.covariance import output_psd, road_to_acceleration
-from ppfctl.analysis.lqr import lqr_design, passive_design
+from ppfctl.blocks.controllers.lqr import lqr_design, passive_design
 from ppfctl.params.scenario import paper_scenario
 from ppfctl.analysis.symbolic import CLAIMS, check_claim
 from ppfctl.analysis.symbolic.invariant import (Ks, Ku, body_transfer, kt, ms, mu, s,

@@ -17,7 +17,8 @@ from scipy.linalg import expm
 from scipy.special import roots_legendre
 
 from ..params.scenario import Scenario
-from .lqr import LQRDesign, _IN, _ROW, _linear_matrices, _road_coefficients, passive_design
+from ..blocks.controllers.lqr import (INPUT_COLUMN, OUTPUT_ROW, LQRDesign, linear_matrices,
+                                      passive_design, road_filter_coefficients)
 
 __all__ = ["covariance_metrics", "output_psd", "road_to_acceleration", "METRICS"]
 
@@ -29,19 +30,19 @@ METRICS = ("rms_acc", "rms_tyre_load_ratio", "rms_deflection", "rms_force")
 
 def _closed_loop(scenario: Scenario, design: LQRDesign):
     """``(A, B, C, D)`` from the noise omega to (acc, tyre ratio, z1, u); states x1..x4, zr."""
-    a, b, _, _ = _road_coefficients(scenario.road)
-    A, B, C, D = (np.array(m) for m in _linear_matrices(scenario.plant))
+    a, b, _, _ = road_filter_coefficients(scenario.road)
+    A, B, C, D = (np.array(m) for m in linear_matrices(scenario.plant))
     K = np.zeros(5)
     K[:design.K.size] = design.K
-    bu, du = B[:, _IN["u"]], D[:, _IN["u"]]
-    road_b = B[:, _IN["zr"]] - a * B[:, _IN["zr_dot"]]
-    road_d = D[:, _IN["zr"]] - a * D[:, _IN["zr_dot"]]
+    bu, du = B[:, INPUT_COLUMN["u"]], D[:, INPUT_COLUMN["u"]]
+    road_b = B[:, INPUT_COLUMN["zr"]] - a * B[:, INPUT_COLUMN["zr_dot"]]
+    road_d = D[:, INPUT_COLUMN["zr"]] - a * D[:, INPUT_COLUMN["zr_dot"]]
     Acl = np.block([[A, road_b[:, None]], [np.zeros((1, 4)), -a * np.ones((1, 1))]])
     Acl[:4] -= np.outer(bu, K)
-    Bcl = np.concatenate([b * B[:, _IN["zr_dot"]], [b]])[:, None]
-    rows = [_ROW["zs_ddot"], _ROW["tyre_load_ratio"], _ROW["z1"]]
+    Bcl = np.concatenate([b * B[:, INPUT_COLUMN["zr_dot"]], [b]])[:, None]
+    rows = [OUTPUT_ROW["zs_ddot"], OUTPUT_ROW["tyre_load_ratio"], OUTPUT_ROW["z1"]]
     Ccl = np.vstack([np.hstack([C[rows], road_d[rows, None]]) - np.outer(du[rows], K), -K])
-    Dcl = np.concatenate([b * D[rows, _IN["zr_dot"]], [0.0]])[:, None]
+    Dcl = np.concatenate([b * D[rows, INPUT_COLUMN["zr_dot"]], [0.0]])[:, None]
     return Acl, Bcl, Ccl, Dcl
 
 
@@ -92,7 +93,7 @@ def covariance_metrics(scenario: Scenario, design: LQRDesign | None = None, *,
     scenario : Scenario
         Plant and random road (speed, roughness, hold time, sample convention).
     design : LQRDesign, optional
-        Default: the passive car (:func:`~ppfctl.analysis.lqr.passive_design`). A cancelling design
+        Default: the passive car (:func:`~ppfctl.blocks.controllers.lqr.passive_design`). A cancelling design
         gives the nominal nonlinear loop exactly; a non-cancelling one its
         linearisation.
     noise : {"held", "white"}
@@ -129,7 +130,7 @@ def covariance_metrics(scenario: Scenario, design: LQRDesign | None = None, *,
     if np.max(np.linalg.eigvals(A).real) >= 0:
         raise ValueError(f"design with gains {design.gains} is invalid: the linearised "
                          "closed loop is not stable")
-    _, _, hold, var = _road_coefficients(scenario.road)
+    _, _, hold, var = road_filter_coefficients(scenario.road)
     steps = None
     if horizon is not None:
         if noise != "held":
@@ -188,7 +189,7 @@ def road_to_acceleration(scenario: Scenario, design: LQRDesign | None,
     """
     f = np.atleast_1d(np.asarray(f, dtype=float))
     design = passive_design(scenario) if design is None else design
-    a, b, _, _ = _road_coefficients(scenario.road)
+    a, b, _, _ = road_filter_coefficients(scenario.road)
     A, B, C, D = _closed_loop(scenario, design)
     return _response(A, B, C[0], D[0, 0], f) * (2j * np.pi * f + a) / b
 
@@ -232,7 +233,7 @@ def output_psd(scenario: Scenario, design: LQRDesign | None, f: np.ndarray, *,
     f = np.atleast_1d(np.asarray(f, dtype=float))
     design = passive_design(scenario) if design is None else design
     A, B, C, D = _closed_loop(scenario, design)
-    _, _, hold, var = _road_coefficients(scenario.road)
+    _, _, hold, var = road_filter_coefficients(scenario.road)
     i = METRICS.index(output)
     H = _response(A, B, C[i], D[i, 0], f)
     spectrum = var * hold * (np.sinc(f * hold) ** 2 if noise == "held" else 1.0)

@@ -3,7 +3,7 @@
 The paper compares its controllers with the passive car only. The frontier
 says how far any controller is from the best a force between the masses can
 do: :func:`frontier` is the Pareto front of RMS acceleration against RMS
-dynamic tyre load over a sweep of LQR weights (:mod:`ppfctl.analysis.lqr`),
+dynamic tyre load over a sweep of LQR weights (:mod:`ppfctl.blocks.controllers.lqr`),
 each design's stationary RMS values computed exactly
 (:mod:`ppfctl.analysis.covariance`), deflection and force held within limits;
 :func:`frontier_at` and :func:`knee` read it.
@@ -17,7 +17,7 @@ import numpy as np
 
 from ..params.scenario import Scenario
 from .covariance import METRICS, covariance_metrics
-from .lqr import RiccatiError, _check_weight, lqr_design
+from ..blocks.controllers.lqr import RiccatiError, check_weight, lqr_design
 
 __all__ = ["Front", "frontier", "frontier_at", "knee"]
 
@@ -36,7 +36,7 @@ class Front:
     rms_tyre, rms_acc, rms_deflection, rms_force : ndarray
         The front's points (:data:`~ppfctl.analysis.covariance.METRICS`); ``rms_acc`` decreases along it.
     weights : tuple of dict
-        The LQR weights of each point (:func:`~ppfctl.analysis.lqr.lqr_design`).
+        The LQR weights of each point (:func:`~ppfctl.blocks.controllers.lqr.lqr_design`).
     passive : dict
         The linearised passive car's :func:`~ppfctl.analysis.covariance.covariance_metrics`.
     measured : str
@@ -76,11 +76,11 @@ def frontier(scenario: Scenario, *, speeds=(20.0, 40.0, 60.0, 100.0), n_points: 
              measured: str = "plant", noise: str = "held") -> dict[float, Front]:
     """The Pareto front of RMS acceleration against RMS dynamic tyre load, per speed.
 
-    Sweeps the LQR weights of :func:`~ppfctl.analysis.lqr.lqr_design` (``q_acc = 1``; `n_points`
+    Sweeps the LQR weights of :func:`~ppfctl.blocks.controllers.lqr.lqr_design` (``q_acc = 1``; `n_points`
     log-spaced ``q_tyre`` times every ``q_defl`` and ``r_force`` value), keeps
     the designs whose RMS deflection and force are within the limits, and
     returns the non-dominated ones. Weightings whose Riccati equation cannot be
-    solved (:class:`~ppfctl.analysis.lqr.RiccatiError`) are left out.
+    solved (:class:`~ppfctl.blocks.controllers.lqr.RiccatiError`) are left out.
 
     Parameters
     ----------
@@ -101,7 +101,7 @@ def frontier(scenario: Scenario, *, speeds=(20.0, 40.0, 60.0, 100.0), n_points: 
     q_defl_values, r_force_values : sequence of float
         The other weights swept.
     measured, noise
-        As :func:`~ppfctl.analysis.lqr.lqr_design` and :func:`~ppfctl.analysis.covariance.covariance_metrics`.
+        As :func:`~ppfctl.blocks.controllers.lqr.lqr_design` and :func:`~ppfctl.analysis.covariance.covariance_metrics`.
 
     Returns
     -------
@@ -137,7 +137,7 @@ def frontier(scenario: Scenario, *, speeds=(20.0, 40.0, 60.0, 100.0), n_points: 
                          "(low, high) with 0 < low < high")
     for name, values in (("q_defl_values", q_defl_values), ("r_force_values", r_force_values)):
         for x in values:
-            _check_weight(name, x)
+            check_weight(name, x)
     out = {}
     for v in speeds:
         scn = scenario.with_overrides({"road.speed_kmh": float(v)})

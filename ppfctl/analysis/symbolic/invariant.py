@@ -72,7 +72,7 @@ def wheel_hop_share(band_hz: float = 1.0) -> dict:
     13.97
     """
     from ..covariance import covariance_metrics, output_psd, road_to_acceleration
-    from ..lqr import lqr_design, passive_design
+    from ...blocks.controllers.lqr import lqr_design, passive_design
 
     scn = paper_scenario("random", speed_kmh=100.0)
     p = scn.plant

@@ -30,22 +30,25 @@ from dataclasses import dataclass, field
 import control
 import numpy as np
 
-from ..blocks.signals import PLANT_INPUTS, PLANT_OUTPUTS, PLANT_STATES
-from ..blocks.plant import plant_block
-from ..params.model import SuspensionParams
-from ..params.roads import RandomRoad
-from ..params.scenario import Scenario
+from ..signals import PLANT_INPUTS, PLANT_OUTPUTS, PLANT_STATES
+from ..plant import plant_block
+from ...params.model import SuspensionParams
+from ...params.roads import RandomRoad
+from ...params.scenario import Scenario
 
 __all__ = ["LQRDesign", "RiccatiError", "linearised_plant", "lqr_design", "passive_design",
            "lqr_force", "lqr_block", "lqr_response"]
 
 
-_ROW = {name: PLANT_OUTPUTS.index(name) for name in ("zs_ddot", "tyre_load_ratio", "z1")}
-_IN = {name: PLANT_INPUTS.index(name) for name in PLANT_INPUTS}
+#: Row of each weighted plant output in the linearised car's ``C``/``D``.
+OUTPUT_ROW = {name: PLANT_OUTPUTS.index(name) for name in ("zs_ddot", "tyre_load_ratio", "z1")}
+#: Column of each plant input in the linearised car's ``B``/``D``.
+INPUT_COLUMN = {name: PLANT_INPUTS.index(name) for name in PLANT_INPUTS}
 
 
 @functools.lru_cache(maxsize=64)
-def _linear_matrices(plant: SuspensionParams) -> tuple:
+def linear_matrices(plant: SuspensionParams) -> tuple:
+    """``(A, B, C, D)`` of the plant block linearised at rest (cached per plant)."""
     car = plant_block(plant)
     # control.linearize differences one-sidedly, which biases the slopes by the
     # quadratic terms of eq. (55) (k_s2 eps); the mean of both sides is exact for them
@@ -75,13 +78,13 @@ def linearised_plant(plant: SuspensionParams) -> control.StateSpace:
 
     Examples
     --------
-    >>> from ppfctl.analysis.lqr import linearised_plant
+    >>> from ppfctl.blocks.controllers.lqr import linearised_plant
     >>> from ppfctl.params.model import SuspensionParams
     >>> lin = linearised_plant(SuspensionParams())
     >>> round(float(lin.D[6, 0]) * 240, 6)     # d zs_ddot / d u = 1 / m_s
     1.0
     """
-    return control.ss(*(np.array(m) for m in _linear_matrices(plant)),
+    return control.ss(*(np.array(m) for m in linear_matrices(plant)),
                       states=PLANT_STATES, inputs=PLANT_INPUTS, outputs=PLANT_OUTPUTS,
                       name="plant_lin")
 
@@ -127,14 +130,15 @@ class RiccatiError(ValueError):
     road mode is nearly uncontrollable)."""
 
 
-def _check_weight(name: str, value: float) -> float:
+def check_weight(name: str, value: float) -> float:
+    """`value` as a float, or a ``ValueError`` naming `name` unless finite and >= 0."""
     v = float(value)
     if not (math.isfinite(v) and v >= 0):
         raise ValueError(f"{name} = {value!r} is invalid: must be a finite number >= 0")
     return v
 
 
-def _road_coefficients(road) -> tuple[float, float, float, float]:
+def road_filter_coefficients(road) -> tuple[float, float, float, float]:
     """``(a, b, hold_time, sample variance)`` of eq. (56)."""
     if not isinstance(road, RandomRoad):
         raise ValueError(f"scenario.road = {road!r} is invalid: must be a RandomRoad "
@@ -191,13 +195,13 @@ def lqr_design(scenario: Scenario, *, q_acc: float = 1.0, q_tyre: float = 1.0,
 
     Examples
     --------
-    >>> from ppfctl.analysis.lqr import lqr_design
+    >>> from ppfctl.blocks.controllers.lqr import lqr_design
     >>> from ppfctl.params.scenario import paper_scenario
     >>> d = lqr_design(paper_scenario("random"), q_acc=1.0, q_tyre=10.0)
     >>> d.states, d.cancel
     (('x1', 'x2', 'x3', 'x4'), True)
     """
-    q_acc, q_tyre, q_defl, r_force = (_check_weight(n, v) for n, v in (
+    q_acc, q_tyre, q_defl, r_force = (check_weight(n, v) for n, v in (
         ("q_acc", q_acc), ("q_tyre", q_tyre), ("q_defl", q_defl), ("r_force", r_force)))
     if q_acc == 0 and r_force == 0:
         raise ValueError("q_acc = 0 and r_force = 0 is invalid: the force must carry a "
@@ -209,20 +213,20 @@ def lqr_design(scenario: Scenario, *, q_acc: float = 1.0, q_tyre: float = 1.0,
     if not (math.isfinite(f0) and f0 > 0):
         raise ValueError(f"force_scale = {force_scale!r} is invalid: must be a finite "
                          "number > 0")
-    A, B, C, D = (np.array(m) for m in _linear_matrices(p))
-    rows = [_ROW["zs_ddot"], _ROW["tyre_load_ratio"], _ROW["z1"]]
+    A, B, C, D = (np.array(m) for m in linear_matrices(p))
+    rows = [OUTPUT_ROW["zs_ddot"], OUTPUT_ROW["tyre_load_ratio"], OUTPUT_ROW["z1"]]
     Cz = np.vstack([C[rows], np.zeros((1, 4))])
-    Dz = np.concatenate([D[rows, _IN["u"]], [1.0 / f0]])
+    Dz = np.concatenate([D[rows, INPUT_COLUMN["u"]], [1.0 / f0]])
     Cz[2] /= p.z_max
     Dz[2] /= p.z_max
-    Aa, Ba, states = A, B[:, _IN["u"]], PLANT_STATES
+    Aa, Ba, states = A, B[:, INPUT_COLUMN["u"]], PLANT_STATES
     if measured == "full":
-        a, _, _, _ = _road_coefficients(scenario.road)
+        a, _, _, _ = road_filter_coefficients(scenario.road)
         # zr enters through zr and zr_dot = -a zr (+ the noise, which no gain can see)
-        road = B[:, _IN["zr"]] - a * B[:, _IN["zr_dot"]]
+        road = B[:, INPUT_COLUMN["zr"]] - a * B[:, INPUT_COLUMN["zr_dot"]]
         Aa = np.block([[A, road[:, None]], [np.zeros((1, 4)), -a * np.ones((1, 1))]])
         Ba = np.concatenate([Ba, [0.0]])
-        col = (D[rows, _IN["zr"]] - a * D[rows, _IN["zr_dot"]]) / np.array([1.0, 1.0, p.z_max])
+        col = (D[rows, INPUT_COLUMN["zr"]] - a * D[rows, INPUT_COLUMN["zr_dot"]]) / np.array([1.0, 1.0, p.z_max])
         Cz = np.hstack([Cz, np.concatenate([col, [0.0]])[:, None]])
         states = PLANT_STATES + ("zr",)
     W = np.diag([q_acc, q_tyre, q_defl, r_force])
@@ -239,7 +243,7 @@ def lqr_design(scenario: Scenario, *, q_acc: float = 1.0, q_tyre: float = 1.0,
     return LQRDesign(K=np.asarray(K, dtype=float).ravel(), states=tuple(states),
                      weights={"q_acc": q_acc, "q_tyre": q_tyre, "q_defl": q_defl,
                               "r_force": r_force, "force_scale": f0},
-                     A=A, B=B[:, _IN["u"]].copy(), cancel=bool(cancel), measured=measured)
+                     A=A, B=B[:, INPUT_COLUMN["u"]].copy(), cancel=bool(cancel), measured=measured)
 
 
 def passive_design(scenario: Scenario) -> LQRDesign:
@@ -247,14 +251,14 @@ def passive_design(scenario: Scenario) -> LQRDesign:
 
     Examples
     --------
-    >>> from ppfctl.analysis.lqr import passive_design
+    >>> from ppfctl.blocks.controllers.lqr import passive_design
     >>> from ppfctl.params.scenario import paper_scenario
     >>> passive_design(paper_scenario("random")).gains["x1"]
     0.0
     """
-    A, B, _, _ = _linear_matrices(scenario.plant)
+    A, B, _, _ = linear_matrices(scenario.plant)
     return LQRDesign(K=np.zeros(4), states=PLANT_STATES, weights={}, A=np.array(A),
-                     B=np.array(B[:, _IN["u"]]), cancel=False)
+                     B=np.array(B[:, INPUT_COLUMN["u"]]), cancel=False)
 
 
 # --------------------------------------------------------------------------
@@ -283,7 +287,7 @@ def lqr_force(design: LQRDesign, x: np.ndarray, plant: SuspensionParams,
     Examples
     --------
     >>> import numpy as np
-    >>> from ppfctl.analysis.lqr import lqr_design, lqr_force
+    >>> from ppfctl.blocks.controllers.lqr import lqr_design, lqr_force
     >>> from ppfctl.params.scenario import paper_scenario
     >>> scn = paper_scenario("random")
     >>> d = lqr_design(scn, q_tyre=10.0, q_defl=1.0)
@@ -308,7 +312,7 @@ def lqr_block(design: LQRDesign, plant: SuspensionParams, name: str = "controlle
 
     Examples
     --------
-    >>> from ppfctl.analysis.lqr import lqr_block, lqr_design
+    >>> from ppfctl.blocks.controllers.lqr import lqr_block, lqr_design
     >>> from ppfctl.params.scenario import paper_scenario
     >>> scn = paper_scenario("random")
     >>> lqr_block(lqr_design(scn, q_defl=1.0), scn.plant).input_labels
@@ -354,14 +358,14 @@ def lqr_response(scenario: Scenario, design: LQRDesign, *, duration: float | Non
 
     Examples
     --------
-    >>> from ppfctl.analysis.lqr import lqr_design, lqr_response
+    >>> from ppfctl.blocks.controllers.lqr import lqr_design, lqr_response
     >>> from ppfctl.params.scenario import paper_scenario
     >>> scn = paper_scenario("random")
     >>> r = lqr_response(scn, lqr_design(scn, q_defl=1.0), duration=0.05)
     >>> r.output_labels
     ['zs_ddot', 'tyre_load_ratio', 'z1', 'u']
     """
-    from ..blocks.roads import road_blocks
+    from ..roads import road_blocks
 
     duration = scenario.duration if duration is None else float(duration)
     if not (math.isfinite(duration) and duration > 0):
@@ -369,7 +373,7 @@ def lqr_response(scenario: Scenario, design: LQRDesign, *, duration: float | Non
     if linear and design.cancel:
         raise ValueError("linear = True with design.cancel = True is invalid: the "
                          "linearised car has no nonlinear terms to cancel")
-    _road_coefficients(scenario.road)
+    road_filter_coefficients(scenario.road)
     car = linearised_plant(scenario.plant) if linear else plant_block(scenario.plant)
     car.name = "plant"
     roads = road_blocks(scenario.road, duration)
