@@ -29,12 +29,9 @@ from typing import TYPE_CHECKING, Any, Callable, Mapping, Sequence
 
 import numpy as np
 
-from ..blocks.signals import (CONTROLLER_INPUTS, FAC_OUTPUTS, FAC_PPF_OUTPUTS,
-                              HELD_OUTPUTS, PASSIVE_OUTPUTS, PLANT_STATES, PROPOSED_OUTPUTS,
-                              REFERENCE_OUTPUTS)
+from ..blocks.signals import PLANT_STATES, REFERENCE_OUTPUTS
 from ..params.model import ControllerParams
 from ..params.scenario import Scenario
-
 from .layout import KERNELS, SIGNAL_CODES
 
 if TYPE_CHECKING:
@@ -431,94 +428,3 @@ def load_controller(ref: str) -> ControllerSpec:
         raise ValueError(f"controller = {ref!r} is invalid: cannot load it ({exc})") from None
     return resolve_controller(obj)
 
-
-# ---------------------------------------------------------------------------
-# The built-in controllers, registered as a user's are
-# ---------------------------------------------------------------------------
-def _family(name: str):
-    """The block module of a built-in controller family, imported when a run
-    needs it: it compiles its kernels with numba, which listing, checking or
-    describing the controllers (the command line's help) does not need."""
-    from ..blocks.controllers import fac, held, passive, proposed
-
-    return {"fac": fac, "held": held, "passive": passive, "proposed": proposed}[name]
-
-
-def _fac_options(scenario: Scenario, ppf: bool) -> dict:
-    """The FACs' options held in ``controller``: the force limit, and for the
-    FAC with PPF the proposed controller's first funnel (its step-1 error is the
-    same :math:`x_{s1} = z_1 - y_1`) and breach option."""
-    c = scenario.controller
-    if not ppf:
-        return {"u_max": c.u_max}
-    return {"u_max": c.u_max, "ppf": c.ppf1, "on_breach": c.on_breach,
-            "clip_margin": c.clip_margin}
-
-
-def _fac_states(scenario: Scenario) -> tuple:
-    return tuple(f"w{k}" for k in range(_family("fac").fac_nstates(scenario.fac.n_sets)))
-
-
-def _proposed_sampled(scenario: Scenario, pc: np.ndarray):
-    from ..jit import load
-
-    law = _family("proposed").proposed_law
-    return (len(PROPOSED_OUTPUTS), lambda t, m, w, dw: law(t, m, pc),
-            lambda t, m, w, dw: load(law, t, m, pc))
-
-
-def _fac_sampled(n_out: int):
-    def sampled(scenario: Scenario, pc: np.ndarray):
-        from ..jit import load
-
-        fac = _family("fac")
-        phi = np.empty(fac.fac_nstates(scenario.fac.n_sets))
-
-        def law(t, m, w, dw):
-            fac.fac_update_into(dw, t, w, m, pc, phi)
-            return fac.fac_law(t, m, w, pc, phi)[:n_out]
-
-        def load_law(t, m, w, dw):
-            return (load(fac.fac_update_into, dw, t, w, m, pc, phi)
-                    + load(fac.fac_law, t, m, w, pc, phi))
-        return n_out, law, load_law
-    return sampled
-
-
-def _zero_sampled(scenario: Scenario, pc: np.ndarray):
-    return 1, lambda t, m, w, dw: (0.0,), lambda t, m, w, dw: 0.0
-
-
-def _fac_spec(name: str, ppf: bool) -> ControllerSpec:
-    outputs = FAC_PPF_OUTPUTS if ppf else FAC_OUTPUTS
-    return ControllerSpec(
-        name, outputs, CONTROLLER_INPUTS, states=_fac_states, kernel="fac", stiff=True,
-        funnels=("xi1",) if ppf else (), clips=ppf,
-        block_params=lambda s: _family("fac").fac_params(s.fac, s.theta_nominal,
-                                                         **_fac_options(s, ppf)),
-        pack=lambda prm: _family("fac").pack_fac(prm),
-        block=lambda s: _family("fac").fac_block(s.fac, s.theta_nominal,
-                                                 **_fac_options(s, ppf)),
-        sampled_law=_fac_sampled(len(outputs)))
-
-
-for _spec in (
-        ControllerSpec("passive", PASSIVE_OUTPUTS, kernel="zero",
-                       block=lambda s: _family("passive").passive_block(),
-                       sampled_law=_zero_sampled),
-        ControllerSpec("proposed", PROPOSED_OUTPUTS, CONTROLLER_INPUTS,
-                       kernel="proposed", stiff=True, funnels=("xi1", "xi2", "xi3"),
-                       clips=True, verifications=("theorem1",),
-                       block_params=lambda s: _family("proposed").proposed_params(
-                           s.controller, s.theta_nominal),
-                       pack=lambda prm: _family("proposed").pack_proposed(prm),
-                       block=lambda s: _family("proposed").proposed_block(s.controller,
-                                                                          s.theta_nominal),
-                       sampled_law=_proposed_sampled),
-        _fac_spec("fac", ppf=False),
-        _fac_spec("fac-ppf", ppf=True),
-        ControllerSpec("held", HELD_OUTPUTS, kernel="held",
-                       pack=lambda prm: _family("held").pack_held(prm),
-                       block_params=lambda s: _family("held").held_params(),
-                       block=lambda s: _family("held").held_block())):
-    register_controller(_spec)
