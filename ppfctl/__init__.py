@@ -3,6 +3,7 @@ active suspensions tracking a bioinspired reference model (Hu et al.), on
 python-control.
 """
 from .params import paper_scenario
+from . import baselines  # noqa: F401  (registers the baselines before the names are listed)
 from .closedloop import closed_loop
 from .registry import ControllerSpec, register_controller
 from .simulate import SimulationResult, simulate

@@ -93,6 +93,17 @@ class ControllerSpec:
         A user's named parameters and their defaults; the kernels' ``params``
         is their values in this order. They are keys ``controller.<name>`` of
         the loop's ``params`` and of ``overrides=`` / ``--set``.
+    check : callable, optional
+        ``check(parameters)`` raises ValueError naming a value that breaks a
+        rule of the law (a negative damping); called whenever the spec is made,
+        so also for each override, before anything runs.
+    designed, design : tuple of str, callable, optional
+        Kernel parameters computed from the scenario when the loop is built
+        (a gain designed on the scenario's plant, its force limit):
+        ``design(scenario, parameters)`` returns one float per name of
+        `designed`. They follow the named parameters in the kernels' ``params``
+        and are keys ``controller.<name>`` of the loop's ``params``, but not
+        overrides (they follow from the parameters and the scenario).
     funnels : tuple of str
         Outputs that a breach detector watches. A user's are normalised
         errors relative to their wall (a breach is ``|value| >= 1``), checked
@@ -139,6 +150,9 @@ class ControllerSpec:
     update: Callable | None = None
     output: Callable | None = None
     parameters: Mapping[str, float] = field(default_factory=dict)
+    check: Callable | None = None
+    designed: tuple = ()
+    design: Callable | None = None
     funnels: tuple = ()
     stiff: bool = False
     verifications: tuple = ()
@@ -153,7 +167,7 @@ class ControllerSpec:
         n = self.name
         if not (isinstance(n, str) and n):
             _bad(n, "name must be a non-empty string")
-        for attr in ("outputs", "measurements", "funnels", "verifications"):
+        for attr in ("outputs", "measurements", "designed", "funnels", "verifications"):
             object.__setattr__(self, attr, tuple(getattr(self, attr)))
         if not callable(self.states):
             object.__setattr__(self, "states", tuple(self.states))
@@ -171,8 +185,13 @@ class ControllerSpec:
         if self.kernel not in _KERNELS:
             _bad(n, f"kernel = {self.kernel!r} is invalid: must be one of "
                  + ", ".join(repr(k) for k in _KERNELS))
+        if bool(self.designed) != (self.design is not None):
+            _bad(n, "designed and design go together: the names of the designed kernel "
+                 "parameters and the function that computes them")
         if self.kernel == "user":
             self._check_user()
+        if self.check is not None:
+            self.check(self.parameters)
 
     def _check_user(self) -> None:
         n = self.name
@@ -182,12 +201,16 @@ class ControllerSpec:
             if not k.isidentifier() or k in _RESERVED:
                 _bad(n, f"parameter name {k!r} is invalid: must be an identifier and not "
                      "a field of ControllerParams")
+        for k in self.designed:
+            if not k.isidentifier() or k in self.parameters:
+                _bad(n, f"designed parameter name {k!r} is invalid: must be an identifier "
+                     "and not a named parameter")
         states = self.states if isinstance(self.states, tuple) else ()
         if states and self.update is None:
             _bad(n, f"it has states {states!r} but no update kernel")
         x = np.zeros(len(states))
         u = np.zeros(len(self.measurements))
-        p = np.array(list(self.parameters.values()), dtype=float)
+        p = np.zeros(len(self.parameters) + len(self.designed))
         for what, fn, size in (("output", self.output, len(self.outputs)),
                                ("update", self.update, len(states))):
             if fn is None:
@@ -214,12 +237,22 @@ class ControllerSpec:
         """The controller block's ``params`` (keys ``controller.*`` or ``fac.*``)."""
         if self.block_params is not None:
             return self.block_params(scenario)
-        return {f"controller.{k}": v for k, v in self.parameters.items()}
+        out = {f"controller.{k}": v for k, v in self.parameters.items()}
+        if self.design is not None:
+            if scenario is None:
+                _bad(self.name, "its kernel parameters are designed from a scenario: "
+                     "scenario = None is invalid")
+            values = [float(v) for v in self.design(scenario, dict(self.parameters))]
+            if len(values) != len(self.designed):
+                _bad(self.name, f"design returned {len(values)} values; must return "
+                     f"{len(self.designed)} (designed = {self.designed!r})")
+            out |= {f"controller.{k}": v for k, v in zip(self.designed, values)}
+        return out
 
     def kernel_params(self, params: Mapping) -> np.ndarray:
         """A user's kernels' ``params`` vector from the loop's ``params``."""
-        return np.array([float(params[f"controller.{k}"]) for k in self.parameters],
-                        dtype=float)
+        return np.array([float(params[f"controller.{k}"])
+                         for k in (*self.parameters, *self.designed)], dtype=float)
 
     def packed(self, scenario: Scenario, params: Mapping) -> np.ndarray:
         """The compiled engine's packed controller vector from the loop's ``params``."""

@@ -1,0 +1,203 @@
+"""Baseline controllers: skyhook, groundhook, hybrid, and LQR/H2 with and without cancellation.
+
+The laws a reviewer compares any new suspension controller with, registered
+through :func:`~ppfctl.registry.register_controller` as a user's controller
+is, so that they run wherever the built-ins run (both engines, continuous and
+sampled-data, sweeps, ``ppfctl simulate/verify/sweep``). Their parameters
+are keys ``controller.<name>`` of ``overrides=`` and of ``--set``:
+
+* ``skyhook``: :math:`u = -c_{sky}\\dot z_s` (``c_sky``);
+* ``groundhook``: :math:`u = c_{gnd}\\dot z_u` (``c_gnd``);
+* ``hybrid``: :math:`u = -(\\alpha c_{sky}\\dot z_s - (1-\\alpha)c_{gnd}\\dot z_u)`
+  (``c_sky, c_gnd, alpha``);
+* ``lqr``: :math:`u = -Kx` on :math:`x = [x_1..x_4]` (``q_acc, q_tyre,
+  q_defl, r_force``, the weights :math:`K` is designed with);
+* ``lqr-cancel``: :math:`u = -Kx + k_{s2}z_1^2 + k_{s3}z_1^3 + c_{s2}q(z_2)`
+  (the same parameters).
+
+Signs follow the plant of eq. (1)-(3): the force pushes the body up and the
+wheel down, :math:`m_s\\ddot z_s = -F_s - F_d + u`, so a damper to the sky on
+the body is :math:`u = -c_{sky}\\dot z_s` and a damper to the ground on the
+wheel is :math:`-u = -c_{gnd}\\dot z_u`. The dampers are ideal active forces
+(no semi-active clipping to the dissipative quadrant).
+
+The LQR gain :math:`K` is designed when the loop is built, from the
+scenario, by :func:`ppfctl.frontier.lqr_design` (:func:`control.linearize`
+of the plant block, :func:`control.lqr` with the acceleration's cross term;
+the weights are its ``q_acc, q_tyre, q_defl, r_force``, with
+``measured="plant"``: the four plant states are fed back). The design's car
+is the scenario's plant with the controller's nominal sprung mass
+``controller.m_s_nominal``; ``lqr-cancel`` also cancels the nonlinear spring
+and damper terms of eq. (55) with that plant's coefficients
+(:func:`ppfctl.frontier.lqr_force`), which makes the loop exactly linear on
+the nominal car. Every law is limited to ``controller.u_max`` (none by
+default), as the built-in controllers are.
+
+Defaults, and the evidence for them (:doc:`/user_guide/controllers`):
+
+* ``c_sky`` = :data:`C_SKY` and ``c_gnd`` = :data:`C_GND`: see their notes;
+* the LQR weights :data:`LQR_WEIGHTS`: the knee (:func:`ppfctl.frontier.knee`)
+  of the analytic front at 100 km/h of :func:`ppfctl.frontier.frontier` with
+  its default sweep.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import Mapping
+
+from ._jit import jit
+from .controllers import _saturate
+from .params import Scenario
+from .plant import PLANT_STATES
+from .registry import ControllerSpec, register_controller
+
+__all__ = ["C_SKY", "C_GND", "ALPHA", "LQR_WEIGHTS", "BASELINES", "skyhook_output",
+           "groundhook_output", "hybrid_output", "lqr_output", "lqr_gains"]
+
+#: Default skyhook damping [N s/m].
+C_SKY = 2000.0
+#: Default groundhook damping [N s/m].
+C_GND = 1000.0
+#: Default share of the skyhook term in ``hybrid``.
+ALPHA = 0.5
+#: Default LQR weights (:func:`ppfctl.frontier.lqr_design`): the knee of the
+#: 100 km/h front, ``q_tyre`` = :math:`10^{-1/2}`.
+LQR_WEIGHTS = {"q_acc": 1.0, "q_tyre": 10 ** -0.5, "q_defl": 0.1, "r_force": 0.1}
+
+#: The LQR kernels' designed parameters: the gain on x1..x4, the cancelled
+#: coefficients of eq. (55) (zero for ``lqr``), the damper's form and the force limit.
+_LQR_DESIGNED = ("K_x1", "K_x2", "K_x3", "K_x4", "k_s2", "k_s3", "c_s2", "symmetric",
+                 "u_max")
+
+
+@jit
+def skyhook_output(t, x, u, p):
+    """``u = [x2]``, ``p = [c_sky, u_max]``: :math:`-c_{sky}\\dot z_s`."""
+    return (_saturate(-p[0] * u[0], p[1]),)
+
+
+@jit
+def groundhook_output(t, x, u, p):
+    """``u = [x4]``, ``p = [c_gnd, u_max]``: :math:`c_{gnd}\\dot z_u`."""
+    return (_saturate(p[0] * u[0], p[1]),)
+
+
+@jit
+def hybrid_output(t, x, u, p):
+    """``u = [x2, x4]``, ``p = [c_sky, c_gnd, alpha, u_max]``."""
+    return (_saturate(-(p[2] * p[0] * u[0] - (1.0 - p[2]) * p[1] * u[1]), p[3]),)
+
+
+@jit
+def lqr_output(t, x, u, p):
+    """``u = [x1..x4]``, ``p`` = the four weights, then the designed parameters
+    of :func:`lqr_gains`.
+
+    :math:`-Kx` plus :math:`k_{s2}z_1^2 + k_{s3}z_1^3 + c_{s2}q(z_2)`, with
+    :math:`q(z_2) = z_2|z_2|` for a symmetric damper and :math:`z_2^2` otherwise
+    (the terms of :func:`ppfctl.plant.plant_forces`).
+    """
+    force = -(p[4] * u[0] + p[5] * u[1] + p[6] * u[2] + p[7] * u[3])
+    z1 = u[0] - u[2]
+    z2 = u[1] - u[3]
+    quad = z2 * abs(z2) if p[11] != 0.0 else z2 * z2
+    force += p[8] * z1 * z1 + p[9] * z1 * z1 * z1 + p[10] * quad
+    return (_saturate(force, p[12]),)
+
+
+def _u_max(scenario: Scenario) -> float:
+    return scenario.controller.u_max or 0.0
+
+
+def _check_nonnegative(parameters: Mapping[str, float], names: tuple) -> None:
+    for k in names:
+        v = parameters[k]
+        if not (math.isfinite(v) and v >= 0):
+            raise ValueError(f"controller.{k} = {v!r} is invalid: must be a finite number >= 0")
+
+
+def _check_hybrid(parameters: Mapping[str, float]) -> None:
+    _check_nonnegative(parameters, ("c_sky", "c_gnd"))
+    a = parameters["alpha"]
+    if not 0.0 <= a <= 1.0:
+        raise ValueError(f"controller.alpha = {a!r} is invalid: must be within [0, 1]")
+
+
+def _check_weights(parameters: Mapping[str, float]) -> None:
+    _check_nonnegative(parameters, tuple(LQR_WEIGHTS))
+    if parameters["q_acc"] == 0 and parameters["r_force"] == 0:
+        raise ValueError("controller.q_acc = 0 and controller.r_force = 0 is invalid: the "
+                         "force must carry a weight (one of them must be > 0)")
+
+
+def _design_scenario(scenario: Scenario) -> Scenario:
+    """The car the LQR is designed on: the plant with the nominal sprung mass."""
+    plant = dataclasses.replace(scenario.plant, m_s=1.0 / scenario.theta_nominal)
+    return dataclasses.replace(scenario, plant=plant)
+
+
+def lqr_gains(scenario: Scenario, parameters: Mapping[str, float], cancel: bool
+              ) -> tuple:
+    """The LQR kernels' designed parameters in `scenario`.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Its plant (with ``controller.m_s_nominal``) and force limit.
+    parameters : mapping
+        The weights ``q_acc, q_tyre, q_defl, r_force``.
+    cancel : bool
+        Cancel the nonlinear terms of eq. (55) (``lqr-cancel``).
+
+    Returns
+    -------
+    tuple of float
+        ``K_x1..K_x4`` [N/m, N s/m, N/m, N s/m], ``k_s2, k_s3, c_s2,
+        symmetric`` (zeros without `cancel`) and ``u_max`` (0: no limit).
+
+    Examples
+    --------
+    >>> from ppfctl.baselines import LQR_WEIGHTS, lqr_gains
+    >>> from ppfctl.params import paper_scenario
+    >>> g = lqr_gains(paper_scenario("random"), LQR_WEIGHTS, cancel=False)
+    >>> len(g), g[4:]
+    (9, (0.0, 0.0, 0.0, 0.0, 0.0))
+    """
+    from .frontier import lqr_design  # SciPy's solvers load only when a loop is built
+
+    design = lqr_design(_design_scenario(scenario), cancel=cancel,
+                        **{k: float(parameters[k]) for k in LQR_WEIGHTS})
+    p = scenario.plant
+    terms = ((p.k_s2, p.k_s3, p.c_s2, 1.0 if p.damper == "symmetric" else 0.0) if cancel
+             else (0.0,) * 4)
+    return (*(float(k) for k in design.K), *terms, _u_max(scenario))
+
+
+def _lqr_spec(name: str, cancel: bool) -> ControllerSpec:
+    return ControllerSpec(name, ("u",), PLANT_STATES, output=lqr_output,
+                          parameters=LQR_WEIGHTS, check=_check_weights,
+                          designed=_LQR_DESIGNED,
+                          design=lambda s, prm: lqr_gains(s, prm, cancel))
+
+
+def _limit_only(scenario: Scenario, parameters: Mapping[str, float]) -> tuple:
+    return (_u_max(scenario),)
+
+
+#: The registered specs, by name.
+BASELINES: dict = {spec.name: register_controller(spec) for spec in (
+    ControllerSpec("skyhook", ("u",), ("x2",), output=skyhook_output,
+                   parameters={"c_sky": C_SKY},
+                   check=lambda prm: _check_nonnegative(prm, ("c_sky",)),
+                   designed=("u_max",), design=_limit_only),
+    ControllerSpec("groundhook", ("u",), ("x4",), output=groundhook_output,
+                   parameters={"c_gnd": C_GND},
+                   check=lambda prm: _check_nonnegative(prm, ("c_gnd",)),
+                   designed=("u_max",), design=_limit_only),
+    ControllerSpec("hybrid", ("u",), ("x2", "x4"), output=hybrid_output,
+                   parameters={"c_sky": C_SKY, "c_gnd": C_GND, "alpha": ALPHA},
+                   check=_check_hybrid, designed=("u_max",), design=_limit_only),
+    _lqr_spec("lqr", cancel=False),
+    _lqr_spec("lqr-cancel", cancel=True),
+)}
