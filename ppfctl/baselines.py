@@ -55,11 +55,24 @@ from .registry import ControllerSpec, register_controller
 __all__ = ["C_SKY", "C_GND", "ALPHA", "LQR_WEIGHTS", "BASELINES", "skyhook_output",
            "groundhook_output", "hybrid_output", "lqr_output", "lqr_gains"]
 
-#: Default skyhook damping [N s/m].
-C_SKY = 2000.0
-#: Default groundhook damping [N s/m].
-C_GND = 1000.0
-#: Default share of the skyhook term in ``hybrid``.
+#: Default skyhook damping [N s/m]: of 1000, 1250, ..., 3000, the one that
+#: minimises :math:`(a/a_p)^2 + (r/r_p)^2` -- RMS acceleration and RMS dynamic
+#: tyre load, each relative to the passive car's, averaged over the training
+#: seeds 10-12 (50 s, 100 km/h). Skyhook alone lowers the RMS acceleration
+#: monotonically with ``c_sky`` (a sky damper works on the body mode only) while the
+#: tyre load grows, so "the best RMS acceleration" needs the second term: there
+#: it is 7.3 % below the passive car's at a 1.3 % higher RMS tyre load; the cost
+#: is within 0.01 % of its minimum from 1750 to 2000.
+C_SKY = 1750.0
+#: Default groundhook damping [N s/m]: of 100, 150, ..., 600, the one with the
+#: lowest RMS dynamic tyre load (groundhook's purpose), averaged over the
+#: training seeds 10-12 (50 s, 100 km/h): 1.0 % below the passive car's, at a
+#: 9.9 % higher RMS acceleration. The passive damper already damps the wheel
+#: hop; a ground damper adds little.
+C_GND = 300.0
+#: Default share of the skyhook term in ``hybrid``, a stated choice (the
+#: classical equal mix) rather than an optimum: on the cost of :data:`C_SKY`
+#: the hybrid only gets better towards ``alpha = 1``, the skyhook.
 ALPHA = 0.5
 #: Default LQR weights (:func:`ppfctl.frontier.lqr_design`): the knee of the
 #: 100 km/h front, ``q_tyre`` = :math:`10^{-1/2}`.

@@ -244,6 +244,10 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--seed", type=_seed, default=0, metavar="N", help="random-road seed")
     d.add_argument("--workers", type=int, metavar="N",
                    help="local worker processes (default: all cores)")
+    d.add_argument("--controller", metavar="LIST",
+                   help="comma-separated registered controllers compared instead of the "
+                        "paper's designs (the proposed controller, its tuned preset, the "
+                        "FAC), e.g. skyhook,lqr-cancel")
     d.add_argument("--figure", metavar="PNG", help="also draw the sampling-rate figure")
     d.add_argument("--json", action="store_true", help="print the rows as JSON")
 
@@ -536,10 +540,22 @@ def _cmd_degrade(args) -> int:
         if not os.path.isdir(folder) or not os.access(folder, os.W_OK):
             raise UsageError(f"--figure = {args.figure!r} is invalid: its folder is not a "
                              "writable folder")
-    bar = tqdm(total=len(systems()) * len(CONDITIONS), desc="degrade", unit="run",
+    controllers = None
+    if args.controller is not None:
+        controllers = [c.strip() for c in args.controller.split(",") if c.strip()]
+        try:
+            designs = systems(controllers)
+        except ValueError as exc:
+            raise UsageError(f"--controller: {exc}") from None
+        if not designs:
+            raise UsageError(f"--controller = {args.controller!r} is invalid: no controllers")
+    else:
+        designs = systems()
+    bar = tqdm(total=len(designs) * len(CONDITIONS), desc="degrade", unit="run",
                file=sys.stderr, disable=args.json and not sys.stderr.isatty())
     rows = degradation(duration=args.duration, speed_kmh=args.speed, seed=args.seed,
-                       workers=args.workers, on_result=lambda row: bar.update(1))
+                       workers=args.workers, on_result=lambda row: bar.update(1),
+                       controllers=controllers)
     bar.close()
     if args.figure:
         plot_degradation(rows, args.figure)

@@ -68,12 +68,14 @@ CONDITIONS: tuple = (
       "actuator.noise_std": SENSOR_NOISE}, MISMATCH),
 )
 
-def systems() -> list[tuple[str, str, Scenario]]:
+def systems(controllers: Sequence[str] | None = None) -> list[tuple[str, str, Scenario]]:
     """The compared designs: ``(name, controller, scenario)``.
 
     The proposed controller with the Sec. 4.1 set, the tuned preset if
     :mod:`ppfctl.params` has ``preset("tuned")``, and the FAC with its
-    defaults (:class:`~ppfctl.params.FACParams`), all on the random road.
+    defaults (:class:`~ppfctl.params.FACParams`), all on the random road;
+    or, with `controllers`, those registered controllers with their
+    defaults (``["skyhook", "lqr-cancel"]``).
 
     Examples
     --------
@@ -82,6 +84,10 @@ def systems() -> list[tuple[str, str, Scenario]]:
     ('proposed (Sec. 4.1)', 'proposed')
     """
     scn = paper_scenario("random")
+    if controllers is not None:
+        for c in controllers:
+            get_controller(c)  # an unknown name fails here, before any run
+        return [(c, c, scn) for c in controllers]
     out = [("proposed (Sec. 4.1)", "proposed", scn)]
     preset = getattr(_params, "preset", None)
     if preset is not None:
@@ -133,7 +139,8 @@ def _run_condition(spec: dict) -> dict:
 def degradation(duration: float = 50.0, speed_kmh: float = 100.0, seed: int = 0,
                 conditions: Sequence = CONDITIONS, output_dt: float = OUTPUT_DT,
                 workers: int | None = None,
-                on_result: Callable[[dict], None] | None = None) -> list[dict]:
+                on_result: Callable[[dict], None] | None = None,
+                controllers: Sequence[str] | None = None) -> list[dict]:
     """Run every design of :func:`systems` under every condition.
 
     Parameters
@@ -149,6 +156,9 @@ def degradation(duration: float = 50.0, speed_kmh: float = 100.0, seed: int = 0,
         Processes (:func:`ppfctl.sweep.run_batch`; default all cores).
     on_result : callable, optional
         Called with each row when its run ends (for a progress bar).
+    controllers : sequence of str, optional
+        Registered controllers compared instead of the paper's designs
+        (:func:`systems`).
 
     Returns
     -------
@@ -169,7 +179,7 @@ def degradation(duration: float = 50.0, speed_kmh: float = 100.0, seed: int = 0,
     ('FAC', 'ZOH 10 kHz', True)
     """
     specs = []
-    for name, controller, scn in systems():
+    for name, controller, scn in systems(controllers):
         base = scn.with_overrides({"duration": duration, "road.speed_kmh": speed_kmh,
                                    "road.seed": seed})
         for label, overrides, mismatch in conditions:

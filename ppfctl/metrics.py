@@ -10,7 +10,7 @@ __all__ = ["rms", "METRIC_NAMES", "run_metrics"]
 
 #: Keys of :func:`run_metrics`, in report order.
 METRIC_NAMES = ("rms_acc", "max_deflection", "max_tyre_load_ratio", "rms_force",
-                "max_force", "rms_acc_wk", "vdv")
+                "max_force", "rms_acc_wk", "vdv", "rms_tyre_load_ratio")
 
 
 def rms(signal: np.ndarray, t: np.ndarray) -> float:
@@ -54,8 +54,11 @@ def run_metrics(t: np.ndarray, zs_ddot: np.ndarray, z1: np.ndarray,
         :math:`|F_t + F_b|/((m_s+m_u)g)`, eq. 4), ``rms_force`` and ``max_force``
         (actuator force [N]), ``rms_acc_wk`` (the ISO 2631-1 weighted RMS
         :math:`a_w` of the sprung acceleration [m/s^2]) and ``vdv`` (its
-        vibration dose value [m/s^1.75]); the last two are None for fewer
-        than two samples.
+        vibration dose value [m/s^1.75]); these two are None for fewer
+        than two samples. ``rms_tyre_load_ratio``: RMS of the dynamic tyre
+        load as a ratio of the static one, :math:`(F_t + F_b)/((m_s+m_u)g)`
+        (the normalisation of ``max_tyre_load_ratio``), which
+        :func:`ppfctl.frontier.covariance_metrics` predicts for a linear loop.
 
     Notes
     -----
@@ -73,6 +76,7 @@ def run_metrics(t: np.ndarray, zs_ddot: np.ndarray, z1: np.ndarray,
         "max_force": float(np.max(np.abs(u))),
         "rms_acc_wk": None,
         "vdv": None,
+        "rms_tyre_load_ratio": rms(tyre_load_ratio, t),
     }
     n = t.size
     if n > 2 and not math.isclose(t[-1] - t[-2], t[1] - t[0], rel_tol=1e-6):
