@@ -23,13 +23,13 @@ def skyhook_groundhook(t, x, u, p):
 
 
 register_controller(ControllerSpec(
-    "skyhook", outputs=("u",), measurements=("x2", "x4"), output=skyhook_groundhook,
+    "sky-ground", outputs=("u",), measurements=("x2", "x4"), output=skyhook_groundhook,
     parameters={"c_sky": 3000.0, "c_ground": 200.0}), replace=True)
 
 # %%
 # The controller's parameters are keys like any block's (``--set
 # controller.c_sky=...`` on the command line). A sweep over speeds:
-grid = ppfctl.SweepGrid(controllers=("passive", "skyhook"), speeds_kmh=(20, 60, 100),
+grid = ppfctl.SweepGrid(controllers=("passive", "sky-ground"), speeds_kmh=(20, 60, 100),
                         seeds=(0,), duration=10.0)
 rows = ppfctl.run_batch(grid.runs(), workers=1)
 for r in rows:   # the groundhook term trades comfort for tyre load

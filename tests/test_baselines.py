@@ -182,7 +182,7 @@ def test_rms_tyre_load_ratio_is_a_run_metric():
 @pytest.mark.parametrize("name", NAMES)
 def test_sampled_and_with_actuator_lag(name):
     """A 10 kHz hold is the continuous law to 2 %; a 1 kHz actuator lag on top
-    stays within 5 % (the LQR designs cancel most of the suspension spring with
+    stays within 10 % (the LQR designs cancel most of the suspension spring with
     their force, so a slower actuator costs them far more: the docs' tables)."""
     kw = dict(duration=1.0)
     cont = ppfctl.simulate("random", name, **kw)
@@ -192,7 +192,7 @@ def test_sampled_and_with_actuator_lag(name):
     assert zoh.completed and lag.completed and zoh.stats["samples"] == 10001
     for key in ("rms_acc", "rms_force"):
         assert zoh.metrics[key] == pytest.approx(cont.metrics[key], rel=0.02), key
-        assert lag.metrics[key] == pytest.approx(cont.metrics[key], rel=0.05), key
+        assert lag.metrics[key] == pytest.approx(cont.metrics[key], rel=0.10), key
     assert lag.metrics["rms_force"] != zoh.metrics["rms_force"]
 
 

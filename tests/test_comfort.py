@@ -309,7 +309,7 @@ def test_linear_models_reject_bad_scenario():
 def test_metric_names_keep_order():
     assert METRIC_NAMES[:5] == ("rms_acc", "max_deflection", "max_tyre_load_ratio",
                                 "rms_force", "max_force")
-    assert METRIC_NAMES[5:] == ("rms_acc_wk", "vdv")
+    assert METRIC_NAMES[5:] == ("rms_acc_wk", "vdv", "rms_tyre_load_ratio")
 
 
 def test_run_metrics_in_result_and_summary(passive30):

@@ -113,7 +113,8 @@ def test_user_funnel_signal_stops_the_run():
 
 
 def test_builtins_are_registered_specs():
-    assert set(controller_names()) == {"passive", "proposed", "fac", "fac-ppf"}
+    assert set(controller_names()) == {"passive", "proposed", "fac", "fac-ppf", "skyhook",
+                                       "groundhook", "hybrid", "lqr", "lqr-cancel"}
     assert get_controller("proposed").stiff and not get_controller("passive").stiff
     assert get_controller("fac-ppf").funnels == ("xi1",)
     assert resolve_controller("fac") is get_controller("fac")
@@ -143,12 +144,49 @@ def test_register_round_trip():
     (dict(output=lambda t, x, u, p: (0.0,), parameters={"k1": 1.0}),
      "parameter name 'k1' is invalid"),
     (dict(output=None), "needs an output kernel"),
+    (dict(output=lambda t, x, u, p: (0.0,), designed=("g",)),
+     "designed and design go together"),
+    (dict(output=lambda t, x, u, p: (0.0,), parameters={"g": 1.0}, designed=("g",),
+          design=lambda s, prm: (1.0,)), "designed parameter name 'g' is invalid"),
     (dict(output=lambda t, x, u, p: (0.0,), funnels=("xi",)), "funnel signal 'xi'"),
 ])
 def test_malformed_spec_is_one_line_error(kwargs, message):
     kw = {"outputs": ("u",)} | kwargs
     with pytest.raises(ValueError, match="controller 'bad': .*" + message.replace("(", r"\(")):
         ControllerSpec("bad", **kw)
+
+
+def _rule(prm):
+    if prm["zeta"] < 0:
+        raise ValueError(f"controller.zeta = {prm['zeta']} is invalid: must be >= 0")
+
+
+#: A skyhook whose damping is designed from the scenario's car: a damping
+#: ratio zeta of the body mode, c = 2 zeta sqrt(k_s1 m_s).
+DESIGNED = ControllerSpec(
+    "designed-sky", ("u",), ("x2",), output=lambda t, x, u, p: (-p[1] * u[0],),
+    parameters={"zeta": 0.5}, check=_rule, designed=("c",),
+    design=lambda s, prm: (2 * prm["zeta"] * np.sqrt(s.plant.k_s1 * s.plant.m_s),))
+
+
+def test_design_and_check_hooks():
+    """Designed kernel parameters follow the scenario and the named parameters;
+    a rule is checked whenever the spec is made, overrides included."""
+    scn = ppfctl.paper_scenario("bump").with_overrides({"duration": 0.2})
+    r = ppfctl.simulate(scn, DESIGNED, overrides={"controller.zeta": 0.25,
+                                                  "plant.m_s": 300.0})
+    c = 0.5 * np.sqrt(scn.plant.k_s1 * 300.0)
+    np.testing.assert_allclose(r.outputs["u"], -c * r.outputs["x2"], rtol=1e-12, atol=1e-12)
+    assert ppfctl.closed_loop(DESIGNED, scn).params["controller.c"] == pytest.approx(
+        np.sqrt(scn.plant.k_s1 * scn.plant.m_s))
+    with pytest.raises(ValueError, match="controller.zeta = -1.0 is invalid: must be >= 0"):
+        DESIGNED.with_parameters({"controller.zeta": -1.0})
+    with pytest.raises(ValueError, match="scenario = None is invalid"):
+        DESIGNED.loop_params(None)
+    bad = ControllerSpec("two", ("u",), output=lambda t, x, u, p: (0.0,), designed=("c",),
+                         design=lambda s, prm: (1.0, 2.0))
+    with pytest.raises(ValueError, match=r"design returned 2 values; must return 1"):
+        ppfctl.simulate(scn, bad)
 
 
 def test_statespace_inputs_must_match_measurements():
