@@ -1,5 +1,6 @@
-"""The baseline controllers: their laws, both engines, the LQR's designs, errors,
-the CLI, sweeps, sampled runs and the analytic frontier's check."""
+"""The baseline controllers: their laws, the LQR's designs, errors, the CLI,
+sweeps, sampled runs and the analytic frontier's check (the two engines'
+agreement on them is tests/test_registry.py's, with a user's controllers)."""
 import json
 
 import numpy as np
@@ -19,34 +20,11 @@ NAMES = ("skyhook", "groundhook", "hybrid", "lqr", "lqr-cancel")
 SCN = paper_scenario("random")
 
 
-def _max_rel(a, b):
-    """Largest difference of each output over its largest magnitude (0/0 is 0)."""
-    ya, yb = np.asarray(a.outputs), np.asarray(b.outputs)
-    scale = np.max(np.abs(yb), axis=1)
-    diff = np.max(np.abs(ya - yb), axis=1)
-    return np.where(scale > 0, diff / np.where(scale > 0, scale, 1.0), diff)
-
-
 def test_registered_by_the_package_import():
     assert set(NAMES) <= set(controller_names())
     for name in NAMES:
         assert get_controller(name) is BASELINES[name]
         assert get_controller(name).verifications == ()
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("name", NAMES)
-def test_engines_agree(name):
-    """python-control's blocks and the compiled callbacks run the same law:
-    every output agrees to 1e-6 of its largest value."""
-    kw = dict(duration=0.5, rtol=1e-10, atol=1e-13)
-    a = ppfctl.simulate("random", name, **kw)
-    b = ppfctl.simulate("random", name, engine="control", **kw)
-    assert a.completed and b.completed
-    assert a.output_labels == b.output_labels
-    rel = _max_rel(a, b)
-    assert np.all(rel <= 1e-6), dict(zip(a.output_labels, rel))
-    assert np.max(np.abs(a.outputs["u"])) > 1.0
 
 
 @pytest.mark.parametrize("name, overrides, law", [

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import ppfctl
+from ppfctl.baselines import BASELINES
 from ppfctl.cli import main
 from ppfctl.registry import (ControllerSpec, controller_names, gain_controller,
                              get_controller, register_controller, resolve_controller,
@@ -39,10 +40,12 @@ def _max_rel(a, b):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("controller", [FILTERED, LINEAR], ids=["kernel", "statespace"])
+@pytest.mark.parametrize("controller", [FILTERED, LINEAR, *BASELINES],
+                         ids=["kernel", "statespace", *BASELINES])
 def test_engines_agree_on_a_users_controller(controller):
-    """The compiled callbacks and python-control's blocks run the same kernels:
-    every output agrees to 1e-6 of its largest value."""
+    """The compiled callbacks and python-control's blocks run the same kernels
+    (a user's, and the baselines registered as a user's are): every output
+    agrees to 1e-6 of its largest value."""
     kw = dict(duration=0.5, rtol=1e-10, atol=1e-13)
     a = ppfctl.simulate("random", controller, **kw)
     b = ppfctl.simulate("random", controller, engine="control", **kw)
