@@ -10,8 +10,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..blocks.controllers import baselines as _bl
 from ..blocks.signals import (CONTROLLER_INPUTS, FAC_OUTPUTS, FAC_PPF_OUTPUTS, HELD_OUTPUTS,
-                              PASSIVE_OUTPUTS, PROPOSED_OUTPUTS)
+                              PASSIVE_OUTPUTS, PLANT_STATES, PROPOSED_OUTPUTS)
 from ..params.scenario import Scenario
 from .registry import ControllerSpec, register_controller
 
@@ -103,3 +104,27 @@ for _spec in (
                        block_params=lambda s: _family("held").held_params(),
                        block=lambda s: _family("held").held_block())):
     register_controller(_spec)
+
+
+def _lqr_spec(name: str, cancel: bool) -> ControllerSpec:
+    return ControllerSpec(name, ("u",), PLANT_STATES, output=_bl.lqr_output,
+                          parameters=_bl.LQR_WEIGHTS, check=_bl.check_weights,
+                          designed=_bl.LQR_DESIGNED,
+                          design=lambda s, prm: _bl.lqr_gains(s, prm, cancel))
+
+
+#: The baselines (:mod:`ppfctl.blocks.controllers.baselines`), registered
+#: through the user's path (plain kernels compiled on first use), by name.
+BASELINES: dict = {spec.name: register_controller(spec) for spec in (
+    ControllerSpec("skyhook", ("u",), ("x2",), output=_bl.skyhook_output,
+                   parameters={"c_sky": _bl.C_SKY}, check=_bl.check_skyhook,
+                   designed=("u_max",), design=_bl.limit_only),
+    ControllerSpec("groundhook", ("u",), ("x4",), output=_bl.groundhook_output,
+                   parameters={"c_gnd": _bl.C_GND}, check=_bl.check_groundhook,
+                   designed=("u_max",), design=_bl.limit_only),
+    ControllerSpec("hybrid", ("u",), ("x2", "x4"), output=_bl.hybrid_output,
+                   parameters={"c_sky": _bl.C_SKY, "c_gnd": _bl.C_GND, "alpha": _bl.ALPHA},
+                   check=_bl.check_hybrid, designed=("u_max",), design=_bl.limit_only),
+    _lqr_spec("lqr", cancel=False),
+    _lqr_spec("lqr-cancel", cancel=True),
+)}
