@@ -96,8 +96,9 @@ def _check_scheduler(args) -> None:
 def _params_arg(parser) -> None:
     parser.add_argument("--params", default="paper", metavar="FILE",
                         help="controller parameters of the proposed controller: 'paper' "
-                             "(the printed sets, default), 'tuned' (the shipped random-road "
-                             "preset) or a params.json of ppfctl tune; --set overrides it")
+                             "(the printed sets, default), a shipped preset ('tuned', "
+                             "'tuned95': random road; 'tuned-bumpsine': bump and sine) or a "
+                             "params.json of ppfctl tune; --set overrides it")
 
 
 def _params(args) -> dict:
@@ -508,7 +509,7 @@ def _cmd_reproduce(args) -> int:
     params = _params(args)
     out = _out_dir(args.out)
     docs = _out_dir(args.docs) if args.docs else None
-    bar = tqdm(total=plan(targets, args.seeds), desc="reproduce", unit="step",
+    bar = tqdm(total=plan(targets, args.seeds, bool(params)), desc="reproduce", unit="step",
                file=sys.stderr, disable=args.json and not sys.stderr.isatty())
     results = reproduce(targets, out, seeds=args.seeds, duration=args.duration,
                         progress=lambda: bar.update(1), docs_dir=docs, params=params,

@@ -702,16 +702,38 @@ def mass_sweep(runs: RunCache, masses: Iterable[float] = FIG6_MASSES,
     return rows
 
 
+#: The curves of Figs. 7-8 (bump and sine road), one ``(label, controller,
+#: preset)`` each: a name of :data:`ppfctl.params.PRESETS` or a mapping of
+#: overrides sets the controller's parameters whatever ``--params`` says (on the
+#: printed sets); None leaves the controller's own (``--params`` for the
+#: proposed one). With ``--params`` the proposed controller's set is drawn too.
+ROAD_FIGURE_CASES = (
+    ("passive", "passive", None),
+    ("FAC", "fac", None),
+    ("proposed (printed set)", "proposed", "paper"),
+    ("proposed, ρ20 = 2 (IC holds)", "proposed", {"controller.ppf2.rho0": 2.0}),
+    ("proposed, tuned-bumpsine", "proposed", "tuned-bumpsine"),
+)
+
+
+def _road_figure_cases(params: bool) -> list[tuple[str, str, Any]]:
+    """:data:`ROAD_FIGURE_CASES`, and the proposed controller's ``--params`` set if `params`."""
+    return list(ROAD_FIGURE_CASES) + ([("proposed (--params)", "proposed", None)]
+                                      if params else [])
+
+
 #: The signals each figure draws (kept in its runs' records).
 _FIGURE_SIGNALS = {"fig4": ("zs_ddot",), "fig5": ("tyre_load_ratio", "z1"),
                    "fig7": ("x1", "x2", "y1", "z1"), "fig8": ("x1", "x2", "y1", "z1")}
 
 
-def _figures(target: str, runs: RunCache, out_dir: str, seed: int
+def _figures(target: str, runs: RunCache, printed: RunCache, out_dir: str, seed: int
              ) -> tuple[str, Any, Callable[[], Any]]:
     """One figure target: the PNG's name, its data for the JSON and the call
-    that draws it (a picklable partial, for a worker process)."""
+    that draws it (a picklable partial, for a worker process); `printed` serves
+    the runs of a named set (no ``--params``)."""
     from . import plotting
+    from .params import preset
 
     path = os.path.join(out_dir, f"{target}.png")
     signals = _FIGURE_SIGNALS.get(target, ())
@@ -729,13 +751,20 @@ def _figures(target: str, runs: RunCache, out_dir: str, seed: int
         draw = functools.partial(plotting.plot_mass_sweep, data, path)
     else:
         road = "bump" if target == "fig7" else "sine"
-        cases = [("passive", {}, "passive"), ("fac", {}, "FAC"),
-                 ("proposed", {}, "proposed (printed set)"),
-                 ("proposed", {"controller.ppf2.rho0": 2.0}, "proposed, ρ20 = 2 (IC holds)")]
-        res = [runs.get(road, c, overrides=ov, signals=signals) for c, ov, _ in cases]
-        data = [{"case": lab} | _run_record(r) for (_, _, lab), r in zip(cases, res)]
-        draw = functools.partial(plotting.plot_tracking, res, [lab for _, _, lab in cases],
-                                 path, title=f"Fig. {target[-1]}: {road} road")
+        cases = _road_figure_cases(bool(runs.params))
+        res = []
+        for _, ctrl, pre in cases:
+            cache = runs if pre is None else printed
+            ov = preset(pre) if isinstance(pre, str) else dict(pre or {})
+            res.append(cache.get(road, ctrl, overrides=ov, signals=signals))
+        data = [{"case": lab, "controller": ctrl, "rms_acc": r.metrics["rms_acc"]}
+                | _run_record(r) for (lab, ctrl, _), r in zip(cases, res)]
+        # each proposed set's own step-1 funnel (they differ), where it ran
+        funnels = [i for i, ((_, ctrl, _), r) in enumerate(zip(cases, res))
+                   if ctrl == "proposed" and r.n_samples]
+        draw = functools.partial(plotting.plot_tracking, res, [lab for lab, _, _ in cases],
+                                 path, title=f"Fig. {target[-1]}: {road} road",
+                                 funnels=funnels)
     return path, data, draw
 
 
@@ -748,12 +777,14 @@ def _draw(spec: dict) -> dict:
 # --------------------------------------------------------------------------
 # The whole reproduction
 # --------------------------------------------------------------------------
-def plan(targets: Iterable[str], seeds: int) -> int:
-    """Number of progress steps :func:`reproduce` takes for `targets`."""
+def plan(targets: Iterable[str], seeds: int, params: bool = False) -> int:
+    """Number of progress steps :func:`reproduce` takes for `targets` (`params`:
+    with ``--params``)."""
     n_fac = int(np.prod([len(v) for v in FAC_GRID.values()]))
+    n_road = len(_road_figure_cases(params))
     steps = {"table3": 4 * (seeds + 2), "table5": 4 * (seeds + 2), "table4": 8,
              "table6": 8, "fig4": 3, "fig5": 3, "fig6": 3 * len(FIG6_MASSES),
-             "fig7": 4, "fig8": 4,
+             "fig7": n_road, "fig8": n_road,
              "readings": 4 * len(READINGS) + 3 * len(GAIN_SCALES),
              "fac": n_fac + 3 + sum(len(v) for v in FAC_SENSITIVITY.values())}
     return sum(steps[t] for t in targets)
@@ -860,7 +891,7 @@ def _build(targets: list[str], runs: RunCache, printed: RunCache, seeds: int, ou
         elif t in _TIME_TABLES:
             results[t] = timing_table(t, runs, seed)
         elif t.startswith("fig"):
-            figures[t], results[t], draw = _figures(t, runs, out_dir, seed)
+            figures[t], results[t], draw = _figures(t, runs, printed, out_dir, seed)
             draws.append(draw)
         elif t == "readings":
             results["readings"] = readings_table(runs=printed)
@@ -921,18 +952,35 @@ def conclusion(results: Mapping[str, Any]) -> list[str]:
     for fig in ("fig7", "fig8"):
         rows = results.get(fig)
         if rows:
-            printed = rows[2]
-            if printed["breach_time"] == 0.0 and not printed["completed"]:
-                out.append(f"{'Bump' if fig == 'fig7' else 'Sine'} road: the printed set "
-                           f"violates Theorem 1's initial condition ({printed['breach_signal']}"
-                           "(0) outside its funnel); with ρ20 = 2 the run "
-                           + (f"breaches {rows[3]['breach_signal']} at "
-                              f"{rows[3]['breach_time']:.3g} s." if rows[3]["breach_signal"]
-                              else "completes."))
+            out.append(f"{'Bump' if fig == 'fig7' else 'Sine'} road: "
+                       + _road_outcomes(rows) + ".")
     if t3 or rd:
         out.append("Unexplained: the published Proposed and FAC columns; no reading of the "
                    "grid gives them (see docs/readings.md and docs/errata.md).")
     return out
+
+
+def _road_outcomes(rows: list[dict]) -> str:
+    """What each case of a Fig. 7-8 row list did, against the passive car."""
+    passive = next((r for r in rows if r["controller"] == "passive"), None)
+    parts = []
+    for r in rows:
+        if r is passive:
+            continue
+        if not r["completed"] and r["breach_time"] == 0.0:
+            what = (f"violates Theorem 1's initial condition ({r['breach_signal']}(0) outside "
+                    "its funnel)")
+        elif r["breach_signal"]:
+            what = f"breaches {r['breach_signal']} at {r['breach_time']:.3g} s"
+        elif not r["completed"]:
+            what = f"stops at {r['t_end']:.3g} s"
+        else:
+            what = f"completes, RMS acceleration {r['rms_acc']:.3g} m/s²"
+            if passive and passive["completed"]:
+                what += f" ({100 * (1 - r['rms_acc'] / passive['rms_acc']):.0f} % below passive)"
+            what += f", peak tyre-load ratio {r['max_tyre_load_ratio']:.3g}"
+        parts.append(f"{r['case']} {what}")
+    return "; ".join(parts)
 
 
 def _format_timing(name: str, rows: list[dict]) -> str:

@@ -979,10 +979,15 @@ def plant_mismatch(scenario: Scenario, **relative: float) -> dict:
 # --------------------------------------------------------------------------
 # Controller parameter presets (``--params``)
 # --------------------------------------------------------------------------
-#: Named controller parameter sets: ``"paper"`` (the printed sets, no
-#: overrides) and ``"tuned"`` (the random-road set found by ``ppfctl tune``,
-#: package data with the command that produced it).
-PRESETS = {"paper": None, "tuned": "data/tuned_random.json"}
+#: Named controller parameter sets of the proposed controller: ``"paper"``
+#: (the printed sets, no overrides) and sets found by ``ppfctl tune``, package
+#: data with the command that produced it: ``"tuned"`` (random road, searched
+#: with a tyre-load limit of 0.9), ``"tuned95"`` (random road, 0.95) and
+#: ``"tuned-bumpsine"`` (bump and sine roads from their initial state, where
+#: Theorem 1's initial condition holds).
+PRESETS = {"paper": None, "tuned": "data/tuned_random.json",
+           "tuned95": "data/tuned95_random.json",
+           "tuned-bumpsine": "data/tuned_bumpsine.json"}
 
 
 def _params_record(text: str, source: str) -> dict:
@@ -1006,11 +1011,12 @@ def preset(name: str = "tuned") -> dict:
 
     Parameters
     ----------
-    name : {"paper", "tuned"}
+    name : {"paper", "tuned", "tuned95", "tuned-bumpsine"}
         ``"paper"``: the printed sets of Sec. 4 (no overrides; the default of
-        every command). ``"tuned"``: the random-road set shipped in
-        ``ppfctl/data/tuned_random.json``, found by ``ppfctl tune`` (the file
-        records the command).
+        every command). The others (:data:`PRESETS`) are sets found by
+        ``ppfctl tune``, shipped in ``ppfctl/data/`` (each file records its
+        command and the road it was tuned on): ``"tuned"`` and ``"tuned95"``
+        for the random road, ``"tuned-bumpsine"`` for the bump and sine roads.
 
     Returns
     -------
@@ -1048,7 +1054,7 @@ def load_params(spec: str) -> dict:
     Parameters
     ----------
     spec : str
-        ``"paper"``, ``"tuned"`` (:func:`preset`) or the path of a JSON file
+        A name of :data:`PRESETS` (:func:`preset`) or the path of a JSON file
         with an ``"overrides"`` object, such as ``DIR/params.json`` of
         ``ppfctl tune``.
 

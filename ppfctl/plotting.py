@@ -168,16 +168,19 @@ def plot_mass_sweep(rows: Sequence[dict], path: str | os.PathLike | None = None,
 
 def plot_tracking(results: Sequence, labels: Sequence[str],
                   path: str | os.PathLike | None = None, title: str = "", *,
-                  ax=None) -> Figure:
+                  funnels: Sequence[int] = (0,), ax=None) -> Figure:
     """Figs. 7-8: x1, x2 and the tracking error :math:`z_1 - y_1` with its funnel.
 
-    The funnel is step 1's of the first run's controller parameters
-    (:math:`-\\delta_L\\rho_L \\le e_1 \\le \\delta_U\\rho_U`, Remark 1).
+    The funnels are step 1's of the controller parameters of the runs
+    `funnels` (:math:`-\\delta_L\\rho_L \\le e_1 \\le \\delta_U\\rho_U`,
+    Remark 1), each in its run's colour; runs sharing a funnel draw it once.
 
     Parameters
     ----------
     results, labels, path, title
         As :func:`plot_runs`.
+    funnels : sequence of int
+        Indices into `results` whose step-1 funnel is drawn (default the first run's).
     ax : array of three matplotlib Axes, optional
         Default a new figure.
 
@@ -200,11 +203,17 @@ def plot_tracking(results: Sequence, labels: Sequence[str],
         axes[1].plot(res.time, res.outputs["x2"], **style)
         axes[2].plot(res.time, res.outputs["z1"] - res.outputs["y1"], **style)
         t_end = max(t_end, res.time[-1])
-    if results:
-        t = np.linspace(0.0, max(t_end, results[0].scenario.duration), 2000)
-        lo, hi = PrescribedPerformance(results[0].scenario.controller.ppf1).bounds(t)
-        axes[2].plot(t, hi, "g:", lw=1.0, label="PPF bounds (step 1)")
-        axes[2].plot(t, lo, "g:", lw=1.0)
+    drawn = []
+    for i in funnels:
+        ppf1 = results[i].scenario.controller.ppf1
+        if ppf1 in drawn:
+            continue
+        drawn.append(ppf1)
+        t = np.linspace(0.0, max(t_end, results[i].scenario.duration), 2000)
+        lo, hi = PrescribedPerformance(ppf1).bounds(t)
+        axes[2].plot(t, hi, ":", color=f"C{i}", lw=1.0,
+                     label=f"PPF bounds (step 1), {labels[i]}")
+        axes[2].plot(t, lo, ":", color=f"C{i}", lw=1.0)
     for ax, yl in zip(axes, ("$x_1$ [m]", "$x_2$ [m/s]", "$z_1 - y_1$ [m]")):
         ax.set_ylabel(yl)
         ax.grid(True, lw=0.3)
