@@ -169,3 +169,32 @@ def test_run_record_keeps_only_the_signals_asked_for():
         rec.outputs["z1"]
     assert runs.get("random", "passive", signals=("z1",)).outputs["z1"].size == 101
     assert runs.get("random", "passive").metrics["rms_acc"] == rec.metrics["rms_acc"]
+
+
+@pytest.mark.parametrize("params", [None, "tuned"])
+def test_road_figures_draw_every_case(tmp_path, params):
+    """Figs. 7-8 draw one curve per entry of ROAD_FIGURE_CASES (and the --params
+    set when given): the printed set stops at t = 0 (Theorem 1's initial
+    condition), the shipped bump/sine preset completes the horizon; the progress
+    plan counts every curve."""
+    from ppfctl.experiments import ROAD_FIGURE_CASES, plan, reproduce
+    from ppfctl.params import preset
+
+    steps = []
+    res = reproduce(["fig7", "fig8"], tmp_path, seeds=1, duration=0.3, workers=1,
+                    params=preset(params) if params else None,
+                    progress=lambda: steps.append(1))
+    assert len(steps) == plan(["fig7", "fig8"], 1, params=bool(params))
+    labels = [lab for lab, _, _ in ROAD_FIGURE_CASES] + \
+        (["proposed (--params)"] if params else [])
+    for fig in ("fig7", "fig8"):
+        rows = {r["case"]: r for r in res[fig]}
+        assert list(rows) == labels
+        printed = rows["proposed (printed set)"]
+        assert not printed["completed"] and printed["breach_time"] == 0.0
+        tuned = rows["proposed, tuned-bumpsine"]
+        assert tuned["completed"] and tuned["breach_signal"] is None
+        assert tuned["t_end"] == pytest.approx(0.3)
+        assert (tmp_path / f"{fig}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    road = [c for c in res["conclusion"] if c.startswith("Bump road:")]
+    assert len(road) == 1 and "proposed, tuned-bumpsine completes" in road[0]

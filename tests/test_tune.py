@@ -257,15 +257,52 @@ def test_presets():
     scn = paper_scenario("random").with_overrides(tuned)
     assert scn.controller != paper_scenario("random").controller
     assert all(k.startswith("controller.") for k in tuned)
-    from importlib import resources
-    record = json.loads(resources.files("ppfctl").joinpath("data/tuned_random.json")
-                        .read_text())
-    assert record["command"].startswith("ppfctl tune ")
-    assert record["overrides"] == tuned
-    # the shipped set keeps Theorem 1's initial condition and is stable at rest
-    assert prescreen(tuned, [paper_scenario("random")]) == ""
     with pytest.raises(ValueError, match="preset = 'best' is invalid"):
         preset("best")
+
+
+#: The shipped presets of ``ppfctl tune`` and the roads each was tuned on.
+SHIPPED = [("tuned", "tuned_random.json", ("random",)),
+           ("tuned95", "tuned95_random.json", ("random",)),
+           ("tuned-bumpsine", "tuned_bumpsine.json", ("bump", "sine"))]
+
+
+@pytest.mark.parametrize("name, filename, roads", SHIPPED)
+def test_shipped_preset_record(name, filename, roads):
+    """A shipped preset is its file's overrides, names its roads and records a
+    command without a machine path."""
+    from importlib import resources
+    record = json.loads(resources.files("ppfctl").joinpath("data", filename).read_text())
+    assert record["name"] == name
+    assert tuple(record["scenario"].split(",")) == roads
+    assert record["overrides"] == preset(name)
+    assert record["command"].startswith("ppfctl tune --scenario " + ",".join(roads) + " ")
+    assert not re.search(r"(^|\s)(/|~|[A-Za-z]:\\)", record["command"]), record["command"]
+
+
+@pytest.mark.parametrize("name, road", [(n, r) for n, _, roads in SHIPPED for r in roads])
+def test_shipped_preset_keeps_theorem1_initial_condition(name, road):
+    """Theorem 1's initial condition, by ppfctl's own check, on every road the
+    preset was tuned on (the printed bump and sine sets fail it at step 2)."""
+    scn = paper_scenario(road).with_overrides(preset(name))
+    rows = initial_conditions(scn)
+    assert [r["holds"] for r in rows] == [True] * 3, rows
+    assert all(abs(r["xi0"]) <= XI0 + 1e-12 for r in rows), rows
+    assert prescreen(preset(name), [paper_scenario(road)]) == ""
+
+
+@pytest.mark.parametrize("road", ["bump", "sine"])
+def test_bumpsine_preset_completes_where_the_printed_set_cannot_start(road):
+    """From the bump/sine start x(0) = [0.06, 0, 0, 0] the preset runs (short
+    horizon) within its funnels; the printed set stops at t = 0."""
+    from ppfctl import simulate
+
+    tuned = simulate(road, "proposed", duration=1.0, overrides=preset("tuned-bumpsine"))
+    assert tuned.completed and tuned.funnel_breach is None
+    assert tuned.t_end == pytest.approx(1.0)
+    assert tuned.worst_funnel_ratio < 1.0
+    printed = simulate(road, "proposed", duration=1.0)
+    assert not printed.completed and printed.funnel_breach["time"] == 0.0
 
 
 def test_load_params_errors(tmp_path):
@@ -372,7 +409,8 @@ def test_bad_params_is_one_line(tmp_path, capsys, command):
     code, _, err = _run(capsys, [*command, *extra, "--params", str(tmp_path / "nope.json")])
     assert code == 2
     assert err.startswith(f"ppfctl: error: --params: params = {str(tmp_path / 'nope.json')!r} "
-                          "is invalid: must be 'paper', 'tuned' or an existing file"), err
+                          "is invalid: must be 'paper', 'tuned', 'tuned95', "
+                          "'tuned-bumpsine' or an existing file"), err
     assert err.count("\n") == 1
     assert not out.exists()
 
