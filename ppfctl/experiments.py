@@ -977,7 +977,9 @@ def _road_outcomes(rows: list[dict]) -> str:
         else:
             what = f"completes, RMS acceleration {r['rms_acc']:.3g} m/s²"
             if passive and passive["completed"]:
-                what += f" ({100 * (1 - r['rms_acc'] / passive['rms_acc']):.0f} % below passive)"
+                ratio = r["rms_acc"] / passive["rms_acc"]
+                what += (f" ({100 * (1 - ratio):.0f} % below passive)" if ratio < 1 else
+                         f" ({ratio:.3g} times passive)")
             what += f", peak tyre-load ratio {r['max_tyre_load_ratio']:.3g}"
         parts.append(f"{r['case']} {what}")
     return "; ".join(parts)
