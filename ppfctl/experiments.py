@@ -33,7 +33,8 @@ __all__ = ["paper_values", "compare", "MATCH_TOLERANCE_PCT", "TARGETS", "RunCach
            "READINGS", "readings_table", "format_readings", "GAIN_SCALES",
            "gain_sweep", "FAC_GRID", "FAC_LIMITS", "fac_tuning", "fac_sensitivity",
            "tracking_limit",
-           "mass_sweep", "conclusion", "plan", "reproduce", "write_report"]
+           "mass_sweep", "ROAD_FIGURE_CASES", "conclusion", "plan", "reproduce",
+           "write_report"]
 
 #: A computed value within this many percent of the paper's is a ``match``.
 MATCH_TOLERANCE_PCT = 2.0
