@@ -1018,9 +1018,10 @@ _FIG_TEXT = {
     "fig5": "Fig. 5: tyre-load ratio and suspension deflection at 100 km/h.",
     "fig6": "Fig. 6: RMS acceleration vs sprung mass at 100 km/h (controllers at the "
             "nominal 240 kg) and the rates relative to passive.",
-    "fig7": "Fig. 7: bump road: x1, x2 and the tracking error z1 - y1 with the funnel of "
-            "step 1.",
-    "fig8": "Fig. 8: sinusoidal road: x1, x2 and the tracking error with the funnel.",
+    "fig7": "Fig. 7: bump road: x1, x2 and the tracking error z1 - y1 with the step-1 "
+            "funnel of each proposed set that ran.",
+    "fig8": "Fig. 8: sinusoidal road: x1, x2 and the tracking error with the step-1 funnel "
+            "of each proposed set that ran.",
 }
 
 
