@@ -7,10 +7,11 @@ import functools
 import os
 from typing import Any, Callable, Iterable
 
+from ...params.presets import preset
 from .runs import RunCache
 from .tables import _run_record
 
-__all__ = ["mass_sweep"]
+__all__ = ["mass_sweep", "ROAD_FIGURE_CASES"]
 
 
 # --------------------------------------------------------------------------
@@ -36,15 +37,36 @@ def mass_sweep(runs: RunCache, masses: Iterable[float] = FIG6_MASSES,
     return rows
 
 
+#: The curves of Figs. 7-8 (bump and sine road), one ``(label, controller,
+#: preset)`` each: a name of :data:`ppfctl.params.presets.PRESETS` or a mapping
+#: of overrides sets the controller's parameters whatever ``--params`` says (on
+#: the printed sets); None leaves the controller's own (``--params`` for the
+#: proposed one). With ``--params`` the proposed controller's set is drawn too.
+ROAD_FIGURE_CASES = (
+    ("passive", "passive", None),
+    ("FAC", "fac", None),
+    ("proposed (printed set)", "proposed", "paper"),
+    ("proposed, ρ20 = 2 (IC holds)", "proposed", {"controller.ppf2.rho0": 2.0}),
+    ("proposed, tuned-bumpsine", "proposed", "tuned-bumpsine"),
+)
+
+
+def _road_figure_cases(params: bool) -> list[tuple[str, str, Any]]:
+    """:data:`ROAD_FIGURE_CASES`, and the proposed controller's ``--params`` set if `params`."""
+    return list(ROAD_FIGURE_CASES) + ([("proposed (--params)", "proposed", None)]
+                                      if params else [])
+
+
 #: The signals each figure draws (kept in its runs' records).
 _FIGURE_SIGNALS = {"fig4": ("zs_ddot",), "fig5": ("tyre_load_ratio", "z1"),
                    "fig7": ("x1", "x2", "y1", "z1"), "fig8": ("x1", "x2", "y1", "z1")}
 
 
-def _figures(target: str, runs: RunCache, out_dir: str, seed: int
+def _figures(target: str, runs: RunCache, printed: RunCache, out_dir: str, seed: int
              ) -> tuple[str, Any, Callable[[], Any]]:
     """One figure target: the PNG's name, its data for the JSON and the call
-    that draws it (a picklable partial, for a worker process)."""
+    that draws it (a picklable partial, for a worker process); `printed` serves
+    the runs of a named set (no ``--params``)."""
     from ...plotting import runs as plotting
 
     path = os.path.join(out_dir, f"{target}.png")
@@ -63,13 +85,20 @@ def _figures(target: str, runs: RunCache, out_dir: str, seed: int
         draw = functools.partial(plotting.plot_mass_sweep, data, path)
     else:
         road = "bump" if target == "fig7" else "sine"
-        cases = [("passive", {}, "passive"), ("fac", {}, "FAC"),
-                 ("proposed", {}, "proposed (printed set)"),
-                 ("proposed", {"controller.ppf2.rho0": 2.0}, "proposed, ρ20 = 2 (IC holds)")]
-        res = [runs.get(road, c, overrides=ov, signals=signals) for c, ov, _ in cases]
-        data = [{"case": lab} | _run_record(r) for (_, _, lab), r in zip(cases, res)]
-        draw = functools.partial(plotting.plot_tracking, res, [lab for _, _, lab in cases],
-                                 path, title=f"Fig. {target[-1]}: {road} road")
+        cases = _road_figure_cases(bool(runs.params))
+        res = []
+        for _, ctrl, pre in cases:
+            cache = runs if pre is None else printed
+            ov = preset(pre) if isinstance(pre, str) else dict(pre or {})
+            res.append(cache.get(road, ctrl, overrides=ov, signals=signals))
+        data = [{"case": lab, "controller": ctrl, "rms_acc": r.metrics["rms_acc"]}
+                | _run_record(r) for (lab, ctrl, _), r in zip(cases, res)]
+        # each proposed set's own step-1 funnel (they differ), where it ran
+        funnels = [i for i, ((_, ctrl, _), r) in enumerate(zip(cases, res))
+                   if ctrl == "proposed" and r.n_samples]
+        draw = functools.partial(plotting.plot_tracking, res, [lab for lab, _, _ in cases],
+                                 path, title=f"Fig. {target[-1]}: {road} road",
+                                 funnels=funnels)
     return path, data, draw
 
 

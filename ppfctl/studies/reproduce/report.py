@@ -16,7 +16,7 @@ from . import TARGETS
 from ...simulation.simulate import warm_up
 from ..records import json_default
 from ..sweep import run_batch
-from .figures import FIG6_MASSES, _draw, _figures
+from .figures import FIG6_MASSES, _draw, _figures, _road_figure_cases
 from .readings import (FAC_GRID, FAC_SENSITIVITY, GAIN_SCALES, READINGS, _FAC_TUNE,
                        _format_fac, _format_gain_sweep, fac_sensitivity, fac_tuning,
                        format_readings, gain_sweep, readings_table, tracking_limit)
@@ -30,12 +30,14 @@ __all__ = ["conclusion", "plan", "reproduce", "write_report"]
 # --------------------------------------------------------------------------
 # The whole reproduction
 # --------------------------------------------------------------------------
-def plan(targets: Iterable[str], seeds: int) -> int:
-    """Number of progress steps :func:`reproduce` takes for `targets`."""
+def plan(targets: Iterable[str], seeds: int, params: bool = False) -> int:
+    """Number of progress steps :func:`reproduce` takes for `targets` (`params`:
+    with ``--params``)."""
     n_fac = int(np.prod([len(v) for v in FAC_GRID.values()]))
+    n_road = len(_road_figure_cases(params))
     steps = {"table3": 4 * (seeds + 2), "table5": 4 * (seeds + 2), "table4": 8,
              "table6": 8, "fig4": 3, "fig5": 3, "fig6": 3 * len(FIG6_MASSES),
-             "fig7": 4, "fig8": 4,
+             "fig7": n_road, "fig8": n_road,
              "readings": 4 * len(READINGS) + 3 * len(GAIN_SCALES),
              "fac": n_fac + 3 + sum(len(v) for v in FAC_SENSITIVITY.values())}
     return sum(steps[t] for t in targets)
@@ -142,7 +144,7 @@ def _build(targets: list[str], runs: RunCache, printed: RunCache, seeds: int, ou
         elif t in _TIME_TABLES:
             results[t] = timing_table(t, runs, seed)
         elif t.startswith("fig"):
-            figures[t], results[t], draw = _figures(t, runs, out_dir, seed)
+            figures[t], results[t], draw = _figures(t, runs, printed, out_dir, seed)
             draws.append(draw)
         elif t == "readings":
             results["readings"] = readings_table(runs=printed)
@@ -203,18 +205,37 @@ def conclusion(results: Mapping[str, Any]) -> list[str]:
     for fig in ("fig7", "fig8"):
         rows = results.get(fig)
         if rows:
-            printed = rows[2]
-            if printed["breach_time"] == 0.0 and not printed["completed"]:
-                out.append(f"{'Bump' if fig == 'fig7' else 'Sine'} road: the printed set "
-                           f"violates Theorem 1's initial condition ({printed['breach_signal']}"
-                           "(0) outside its funnel); with ρ20 = 2 the run "
-                           + (f"breaches {rows[3]['breach_signal']} at "
-                              f"{rows[3]['breach_time']:.3g} s." if rows[3]["breach_signal"]
-                              else "completes."))
+            out.append(f"{'Bump' if fig == 'fig7' else 'Sine'} road: "
+                       + _road_outcomes(rows) + ".")
     if t3 or rd:
         out.append("Unexplained: the published Proposed and FAC columns; no reading of the "
                    "grid gives them (see docs/readings.md and docs/errata.md).")
     return out
+
+
+def _road_outcomes(rows: list[dict]) -> str:
+    """What each case of a Fig. 7-8 row list did, against the passive car."""
+    passive = next((r for r in rows if r["controller"] == "passive"), None)
+    parts = []
+    for r in rows:
+        if r is passive:
+            continue
+        if not r["completed"] and r["breach_time"] == 0.0:
+            what = (f"violates Theorem 1's initial condition ({r['breach_signal']}(0) outside "
+                    "its funnel)")
+        elif r["breach_signal"]:
+            what = f"breaches {r['breach_signal']} at {r['breach_time']:.3g} s"
+        elif not r["completed"]:
+            what = f"stops at {r['t_end']:.3g} s"
+        else:
+            what = f"completes, RMS acceleration {r['rms_acc']:.3g} m/s²"
+            if passive and passive["completed"]:
+                ratio = r["rms_acc"] / passive["rms_acc"]
+                what += (f" ({100 * (1 - ratio):.0f} % below passive)" if ratio < 1 else
+                         f" ({ratio:.3g} times passive)")
+            what += f", peak tyre-load ratio {r['max_tyre_load_ratio']:.3g}"
+        parts.append(f"{r['case']} {what}")
+    return "; ".join(parts)
 
 
 def _format_timing(name: str, rows: list[dict]) -> str:
@@ -249,9 +270,10 @@ _FIG_TEXT = {
     "fig5": "Fig. 5: tyre-load ratio and suspension deflection at 100 km/h.",
     "fig6": "Fig. 6: RMS acceleration vs sprung mass at 100 km/h (controllers at the "
             "nominal 240 kg) and the rates relative to passive.",
-    "fig7": "Fig. 7: bump road: x1, x2 and the tracking error z1 - y1 with the funnel of "
-            "step 1.",
-    "fig8": "Fig. 8: sinusoidal road: x1, x2 and the tracking error with the funnel.",
+    "fig7": "Fig. 7: bump road: x1, x2 and the tracking error z1 - y1 with the step-1 "
+            "funnel of each proposed set that ran.",
+    "fig8": "Fig. 8: sinusoidal road: x1, x2 and the tracking error with the step-1 funnel "
+            "of each proposed set that ran.",
 }
 
 
