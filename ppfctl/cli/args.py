@@ -87,8 +87,9 @@ def _check_scheduler(args) -> None:
 def _params_arg(parser) -> None:
     parser.add_argument("--params", default="paper", metavar="FILE",
                         help="controller parameters of the proposed controller: 'paper' "
-                             "(the printed sets, default), 'tuned' (the shipped random-road "
-                             "preset) or a params.json of ppfctl tune; --set overrides it")
+                             "(the printed sets, default), a shipped preset ('tuned', "
+                             "'tuned95': random road; 'tuned-bumpsine': bump and sine) or a "
+                             "params.json of ppfctl tune; --set overrides it")
 
 
 def _params(args) -> dict:

@@ -52,7 +52,7 @@ def run(args) -> int:
     params = _params(args)
     out = _out_dir(args.out)
     docs = _out_dir(args.docs) if args.docs else None
-    bar = tqdm(total=plan(targets, args.seeds), desc="reproduce", unit="step",
+    bar = tqdm(total=plan(targets, args.seeds, bool(params)), desc="reproduce", unit="step",
                file=sys.stderr, disable=args.json and not sys.stderr.isatty())
     results = reproduce(targets, out, seeds=args.seeds, duration=args.duration,
                         progress=lambda: bar.update(1), docs_dir=docs, params=params,
