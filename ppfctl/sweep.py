@@ -36,7 +36,7 @@ from .metrics import METRIC_NAMES
 from .params import SCENARIOS, paper_scenario
 from .simulate import TIMING_FIELDS
 
-__all__ = ["SweepGrid", "parse_range", "run_one", "run_batch", "sweep",
+__all__ = ["SweepGrid", "parse_range", "run_one", "run_batch", "sweep", "logged_batch",
            "RESULT_METRICS", "read_results"]
 
 #: Per-run result columns after the identifiers and swept parameters.
@@ -383,6 +383,121 @@ def read_results(out_dir: str | os.PathLike) -> list[dict]:
     return rows
 
 
+def logged_batch(runs: Sequence[dict], out_dir: str | os.PathLike, *, columns: Sequence[str],
+                 record: dict, runner: Callable[[dict], dict] = run_one,
+                 workers: int | None = None, scheduler: Any = None, progress: bool = True,
+                 desc: str = "sweep") -> list[dict]:
+    """Run `runs` through the resumable log ``DIR/results.csv``; resume if started again.
+
+    The machinery of :func:`sweep`, for a study whose runs are not a
+    :class:`SweepGrid`'s (:mod:`ppfctl.frontier_study`).
+
+    Parameters
+    ----------
+    runs : sequence of dict
+        The runs, each with a unique ``run_id``; `runner` turns one into its row.
+    out_dir : path-like
+        Results folder (created if needed).
+    columns : sequence of str
+        Columns of ``results.csv``; every row has exactly these keys.
+    record : dict
+        JSON-ready description of the runs, stored as ``sweep.json``; a folder
+        holding another one is refused.
+    runner : callable
+        Module-level function (workers import it), default :func:`run_one`.
+    workers, scheduler
+        See :func:`run_batch`.
+    progress : bool
+        Show a progress bar on stderr.
+    desc : str
+        The progress bar's label.
+
+    Returns
+    -------
+    list of dict
+        All rows, ordered by ``run_id``.
+
+    Raises
+    ------
+    ValueError
+        An unwritable folder, or a folder holding results of other runs --
+        before any run starts.
+    """
+    hold_after = _hold_after()
+    out_dir = os.fspath(out_dir)
+    if os.path.exists(out_dir) and not os.path.isdir(out_dir):
+        raise ValueError(f"out = {out_dir!r} is invalid: it exists and is not a folder")
+    try:
+        os.makedirs(out_dir, exist_ok=True)
+    except OSError as exc:
+        raise ValueError(f"out = {out_dir!r} is invalid: cannot create it ({exc.strerror})") \
+            from None
+    if not os.access(out_dir, os.W_OK):
+        raise ValueError(f"out = {out_dir!r} is invalid: the folder is not writable")
+    grid_path = os.path.join(out_dir, "sweep.json")
+    res_path = os.path.join(out_dir, "results.csv")
+    if os.path.exists(grid_path):
+        with open(grid_path) as fh:
+            old = json.load(fh)
+        if old != record:
+            diff = sorted(k for k in set(old) | set(record) if old.get(k) != record.get(k))
+            raise ValueError(f"out = {out_dir!r} holds results of a different grid "
+                             f"(differs in {', '.join(diff)}); use a new folder")
+    elif os.path.exists(res_path):
+        raise ValueError(f"out = {out_dir!r} has results.csv but no sweep.json: "
+                         "not a ppfctl sweep folder")
+    columns = list(columns)
+    if os.path.exists(res_path):
+        _repair(res_path)
+        with open(res_path, newline="") as fh:
+            header = next(csv.reader(fh), None)
+        if header is not None and header != columns:
+            raise ValueError(f"out = {out_dir!r}: results.csv columns do not match the grid")
+    else:
+        with open(grid_path, "w") as fh:
+            json.dump(record, fh, indent=2)
+    done = {r["run_id"] for r in read_results(out_dir)}
+    pending = [r for r in runs if r["run_id"] not in done]
+    new_file = not os.path.exists(res_path) or os.path.getsize(res_path) == 0
+    bar = None
+    if progress:
+        from tqdm import tqdm
+        bar = tqdm(total=len(runs), initial=len(runs) - len(pending), desc=desc,
+                   unit="run")
+    with open(res_path, "a", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=columns)
+        if new_file:
+            writer.writeheader()
+            fh.flush()
+
+        written = 0
+
+        def write(row):
+            nonlocal written
+            # one whole line per run, on disk before the next is counted
+            buf = io.StringIO()
+            csv.DictWriter(buf, fieldnames=columns).writerow(row)
+            fh.write(buf.getvalue())
+            fh.flush()
+            os.fsync(fh.fileno())
+            if bar is not None:
+                bar.update(1)
+            written += 1
+            if written == hold_after:  # the testing hook: wait to be killed
+                while True:
+                    time.sleep(60)
+
+        try:
+            run_batch(pending, workers=workers, scheduler=scheduler, on_result=write,
+                      runner=runner)
+        finally:
+            if bar is not None:
+                bar.close()
+    rows = read_results(out_dir)
+    rows.sort(key=lambda r: r["run_id"])
+    return rows
+
+
 def sweep(grid: SweepGrid, out_dir: str | os.PathLike, *, workers: int | None = None,
           scheduler: Any = None, progress: bool = True) -> list[dict]:
     """Run a grid, appending each finished run to ``DIR/results.csv``; resume if started again.
@@ -420,77 +535,5 @@ def sweep(grid: SweepGrid, out_dir: str | os.PathLike, *, workers: int | None = 
     >>> [round(r["rms_acc"], 3) for r in rows]
     [0.118, 0.264]
     """
-    hold_after = _hold_after()
-    out_dir = os.fspath(out_dir)
-    if os.path.exists(out_dir) and not os.path.isdir(out_dir):
-        raise ValueError(f"out = {out_dir!r} is invalid: it exists and is not a folder")
-    try:
-        os.makedirs(out_dir, exist_ok=True)
-    except OSError as exc:
-        raise ValueError(f"out = {out_dir!r} is invalid: cannot create it ({exc.strerror})") \
-            from None
-    if not os.access(out_dir, os.W_OK):
-        raise ValueError(f"out = {out_dir!r} is invalid: the folder is not writable")
-    grid_path = os.path.join(out_dir, "sweep.json")
-    res_path = os.path.join(out_dir, "results.csv")
-    spec = grid.to_dict()
-    if os.path.exists(grid_path):
-        with open(grid_path) as fh:
-            old = json.load(fh)
-        if old != spec:
-            diff = sorted(k for k in set(old) | set(spec) if old.get(k) != spec.get(k))
-            raise ValueError(f"out = {out_dir!r} holds results of a different grid "
-                             f"(differs in {', '.join(diff)}); use a new folder")
-    elif os.path.exists(res_path):
-        raise ValueError(f"out = {out_dir!r} has results.csv but no sweep.json: "
-                         "not a ppfctl sweep folder")
-    columns = grid.columns()
-    if os.path.exists(res_path):
-        _repair(res_path)
-        with open(res_path, newline="") as fh:
-            header = next(csv.reader(fh), None)
-        if header is not None and header != columns:
-            raise ValueError(f"out = {out_dir!r}: results.csv columns do not match the grid")
-    else:
-        with open(grid_path, "w") as fh:
-            json.dump(spec, fh, indent=2)
-    done = {r["run_id"] for r in read_results(out_dir)}
-    runs = grid.runs()
-    pending = [r for r in runs if r["run_id"] not in done]
-    new_file = not os.path.exists(res_path) or os.path.getsize(res_path) == 0
-    bar = None
-    if progress:
-        from tqdm import tqdm
-        bar = tqdm(total=len(runs), initial=len(runs) - len(pending), desc="sweep",
-                   unit="run")
-    with open(res_path, "a", newline="") as fh:
-        writer = csv.DictWriter(fh, fieldnames=columns)
-        if new_file:
-            writer.writeheader()
-            fh.flush()
-
-        written = 0
-
-        def write(row):
-            nonlocal written
-            # one whole line per run, on disk before the next is counted
-            buf = io.StringIO()
-            csv.DictWriter(buf, fieldnames=columns).writerow(row)
-            fh.write(buf.getvalue())
-            fh.flush()
-            os.fsync(fh.fileno())
-            if bar is not None:
-                bar.update(1)
-            written += 1
-            if written == hold_after:  # the testing hook: wait to be killed
-                while True:
-                    time.sleep(60)
-
-        try:
-            run_batch(pending, workers=workers, scheduler=scheduler, on_result=write)
-        finally:
-            if bar is not None:
-                bar.close()
-    rows = read_results(out_dir)
-    rows.sort(key=lambda r: r["run_id"])
-    return rows
+    return logged_batch(grid.runs(), out_dir, columns=grid.columns(), record=grid.to_dict(),
+                        workers=workers, scheduler=scheduler, progress=progress)
