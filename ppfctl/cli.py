@@ -1,5 +1,5 @@
 """Command-line interface: ``ppfctl simulate``, ``sweep``, ``prove``, ``verify``,
-``reproduce``, ``degrade`` and ``tune``.
+``reproduce``, ``degrade``, ``tune`` and ``frontier``.
 
 Every invalid value is reported on one line naming the flag or parameter and
 the rule, with exit status 2, before anything is simulated or written.
@@ -285,7 +285,75 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--verify-top", type=int, default=3, metavar="N",
                    help="best feasible candidates tried over the full horizon (default 3)")
     _batch_args(t)
+    _frontier_parser(sub)
     return p
+
+
+def _frontier_parser(sub) -> None:
+    """``ppfctl frontier``'s flags (:mod:`ppfctl.frontier_study`)."""
+    from .frontier_study import DEFAULT_CONTROLLERS, DEFAULT_SEEDS, DEFAULT_SPEEDS
+
+    f = sub.add_parser("frontier", help="every controller on the same random roads against "
+                       "the analytic frontier: figures, table, docs page (resumable)")
+    f.add_argument("--speeds", default=",".join(f"{v:g}" for v in DEFAULT_SPEEDS),
+                   metavar="LIST", help="speeds [km/h] (default %(default)s)")
+    f.add_argument("--seeds", default=f"{DEFAULT_SEEDS[0]}:{DEFAULT_SEEDS[-1]}",
+                   metavar="RANGE", help="random-road seeds, the same for every controller "
+                   "(default %(default)s)")
+    f.add_argument("--duration", type=_positive_float("--duration"), default=50.0,
+                   metavar="S", help="horizon of every run (default 50 s)")
+    f.add_argument("--controllers", default=",".join(DEFAULT_CONTROLLERS), metavar="LIST",
+                   help="comma-separated NAME[@PRESET]: a registered controller or "
+                   "module:attr, @PRESET a parameter set as --params takes it (paper, tuned "
+                   "or a params.json), e.g. proposed@tuned; passive is always run "
+                   "(default %(default)s)")
+    f.add_argument("--front-points", type=int, metavar="N",
+                   help="LQR tyre-load weights of the frontier's sweep (default 25)")
+    f.add_argument("--docs", metavar="PAGE", help="also write the docs page 'How good is "
+                   "it?' there (e.g. docs/frontier.md) and its figures beside it")
+    _batch_args(f)
+
+
+def _cmd_frontier(args) -> int:
+    from .frontier_study import FrontierStudy, run_study
+    from .sweep import parse_range
+
+    speeds = parse_range(args.speeds, "--speeds")
+    seeds = parse_range(args.seeds, "--seeds", integer=True)
+    if args.workers is not None and args.workers < 1:
+        raise UsageError(f"--workers = {args.workers} is invalid: must be >= 1")
+    if args.front_points is not None and args.front_points < 2:
+        raise UsageError(f"--front-points = {args.front_points} is invalid: must be >= 2")
+    if args.docs:
+        folder = os.path.dirname(os.path.abspath(args.docs))
+        if not os.path.isdir(folder) or not os.access(folder, os.W_OK):
+            raise UsageError(f"--docs = {args.docs!r} is invalid: its folder is not a "
+                             "writable folder")
+    try:
+        study = FrontierStudy(
+            controllers=tuple(c for c in args.controllers.split(",") if c.strip()),
+            speeds_kmh=speeds, seeds=seeds, duration=args.duration,
+            front={} if args.front_points is None else {"n_points": args.front_points})
+    except ValueError as exc:
+        msg = str(exc)
+        for flag, word in (("--controllers", "controller"), ("--speeds", "speed"),
+                           ("--seeds", "seed")):
+            if msg.startswith(word):
+                msg = f"{flag}: {msg}"
+        raise UsageError(msg) from None
+    _check_scheduler(args)
+    try:
+        res = run_study(study, args.out, workers=args.workers, scheduler=args.scheduler,
+                        progress=not args.no_progress, docs=args.docs)
+    except KeyboardInterrupt:
+        print("ppfctl: interrupted; finished runs are in "
+              f"{os.path.join(args.out, 'results.csv')}: run the same command to resume",
+              file=sys.stderr)
+        return 130
+    with open(res["files"]["table.md"]) as fh:
+        print(fh.read())
+    print("written: " + ", ".join(res["files"].values()))
+    return 0
 
 
 def _scenario_for(args):
@@ -660,7 +728,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         args.argv = None if argv is None else list(argv)
         return {"simulate": _cmd_simulate, "sweep": _cmd_sweep, "prove": _cmd_prove,
                 "verify": _cmd_verify, "reproduce": _cmd_reproduce,
-                "degrade": _cmd_degrade, "tune": _cmd_tune}[args.command](args)
+                "degrade": _cmd_degrade, "tune": _cmd_tune,
+                "frontier": _cmd_frontier}[args.command](args)
     except ValueError as exc:  # UsageError included
         msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         print(f"ppfctl: error: {msg}", file=sys.stderr)

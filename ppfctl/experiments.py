@@ -843,7 +843,7 @@ def reproduce(targets: Iterable[str] = ("all",), out_dir: str | os.PathLike = "p
     write_report(out_dir, results, figures)
     if docs_dir is not None:
         write_report(docs_dir, results, figures, name="reproducibility.md",
-                     fig_dir="reproduction", write_json=False)
+                     fig_dir="reproduction", write_json=False, frontier_link="frontier.md")
     return results
 
 
@@ -975,7 +975,8 @@ _FIG_TEXT = {
 
 def write_report(out_dir: str | os.PathLike, results: Mapping[str, Any],
                  figures: Mapping[str, str] | None = None, name: str = "report.md",
-                 fig_dir: str = "", write_json: bool = True) -> str:
+                 fig_dir: str = "", write_json: bool = True,
+                 frontier_link: str = "docs/frontier.md") -> str:
     """Write the Markdown report (and ``results.json``) into `out_dir`.
 
     Parameters
@@ -992,6 +993,9 @@ def write_report(out_dir: str | os.PathLike, results: Mapping[str, Any],
         Sub-folder of the figures, relative to the report.
     write_json : bool
         Also write ``results.json``.
+    frontier_link : str
+        Link to the docs page *How good is it?* (``ppfctl frontier``), relative
+        to the report.
 
     Returns
     -------
@@ -1014,6 +1018,9 @@ def write_report(out_dir: str | os.PathLike, results: Mapping[str, Any],
                   "set.", ""]
     if results.get("conclusion"):
         parts += ["## Conclusion", ""] + [f"- {c}" for c in results["conclusion"]] + [""]
+    parts += [f"How far each controller is from the best that any active suspension can do "
+              f"on this car and road, beside skyhook, groundhook and LQR baselines: "
+              f"[How good is it?]({frontier_link}) (`ppfctl frontier`).", ""]
     parts += ["## Tables", ""]
     for t in ("table3", "table4", "table5", "table6"):
         if t in results and t in published:

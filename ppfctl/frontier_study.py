@@ -135,11 +135,22 @@ def parse_controller(text: str) -> tuple[str, str, dict]:
 
 
 def _check_options(front: Mapping[str, Any]) -> dict:
-    allowed = ("n_points", "deflection_limit", "force_limit", "measured", "noise")
-    for k in front:
-        if k not in allowed:
+    """The front's options, checked before any run (the front is computed last)."""
+    rules = {"n_points": (lambda v: isinstance(v, (int, np.integer)) and not isinstance(v, bool)
+                          and v >= 2, "an integer >= 2"),
+             "deflection_limit": (lambda v: isinstance(v, (int, float)) and math.isfinite(v)
+                                  and v > 0, "a finite number > 0 [m]"),
+             "force_limit": (lambda v: isinstance(v, (int, float)) and math.isfinite(v)
+                             and v > 0, "a finite number > 0 [N]"),
+             "measured": (lambda v: v in ("plant", "full"), "'plant' or 'full'"),
+             "noise": (lambda v: v in ("held", "white"), "'held' or 'white'")}
+    for k, v in front.items():
+        if k not in rules:
             raise ValueError(f"front option {k!r} is invalid: must be one of "
-                             + ", ".join(allowed))
+                             + ", ".join(rules))
+        ok, rule = rules[k]
+        if not ok(v):
+            raise ValueError(f"front option {k} = {v!r} is invalid: must be {rule}")
     return dict(front)
 
 
@@ -188,18 +199,12 @@ class FrontierStudy:
     front: dict = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        labels = tuple(str(c).strip() for c in self.controllers)
+        for name in ("controllers", "speeds_kmh", "seeds"):
+            if isinstance(getattr(self, name), (str, int, float)):
+                object.__setattr__(self, name, (getattr(self, name),))
         for name in ("controllers", "speeds_kmh", "seeds"):
             if not tuple(getattr(self, name)):
                 raise ValueError(f"{name} is empty: the study has no runs")
-        for c in labels:
-            if labels.count(c) > 1:
-                raise ValueError(f"controller = {c!r} is invalid: it is listed twice")
-        if "passive" not in labels:
-            labels = ("passive",) + labels
-        resolved = {c: parse_controller(c) for c in labels}
-        object.__setattr__(self, "controllers", labels)
-        object.__setattr__(self, "_resolved", resolved)
         speeds = []
         for v in self.speeds_kmh:
             try:
@@ -222,6 +227,15 @@ class FrontierStudy:
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
                 raise ValueError(f"{name} = {v!r} is invalid: must be a finite number > 0")
+        labels = tuple(str(c).strip() for c in self.controllers)
+        for c in labels:
+            if labels.count(c) > 1:
+                raise ValueError(f"controller = {c!r} is invalid: it is listed twice")
+        if "passive" not in labels:
+            labels = ("passive",) + labels
+        resolved = {c: parse_controller(c) for c in labels}
+        object.__setattr__(self, "controllers", labels)
+        object.__setattr__(self, "_resolved", resolved)
         object.__setattr__(self, "front", _check_options(self.front))
 
     def resolved(self, label: str) -> tuple[str, dict]:
