@@ -309,13 +309,24 @@ def _frontier_parser(sub) -> None:
                    "(default %(default)s)")
     f.add_argument("--front-points", type=int, metavar="N",
                    help="LQR tyre-load weights of the frontier's sweep (default 25)")
+    f.add_argument("--front-deflection-limit", type=_positive_float("--front-deflection-limit"),
+                   metavar="M", help="largest RMS deflection of a frontier design "
+                   "(default z_max/3)")
+    f.add_argument("--front-force-limit", type=_positive_float("--front-force-limit"),
+                   metavar="N", help="largest RMS force of a frontier design (default m_s g/4)")
+    f.add_argument("--front-measured", choices=("plant", "full"),
+                   help="states the frontier's LQR feeds back: plant (x1..x4, default) or "
+                   "full (also the road height: a bound, not realisable)")
+    f.add_argument("--front-noise", choices=("held", "white"),
+                   help="road noise of the frontier's covariance: held (the simulation's, "
+                   "default) or white")
     f.add_argument("--docs", metavar="PAGE", help="also write the docs page 'How good is "
                    "it?' there (e.g. docs/frontier.md) and its figures beside it")
     _batch_args(f)
 
 
 def _cmd_frontier(args) -> int:
-    from .frontier_study import FrontierStudy, run_study
+    from .frontier_study import FRONT_FLAGS, FrontierStudy, run_study
     from .sweep import parse_range
 
     speeds = parse_range(args.speeds, "--speeds")
@@ -329,11 +340,13 @@ def _cmd_frontier(args) -> int:
         if not os.path.isdir(folder) or not os.access(folder, os.W_OK):
             raise UsageError(f"--docs = {args.docs!r} is invalid: its folder is not a "
                              "writable folder")
+    front = {k: getattr(args, "front_" + flag[len("--front-"):].replace("-", "_"))
+             for k, flag in FRONT_FLAGS.items()}
     try:
         study = FrontierStudy(
             controllers=tuple(c for c in args.controllers.split(",") if c.strip()),
             speeds_kmh=speeds, seeds=seeds, duration=args.duration,
-            front={} if args.front_points is None else {"n_points": args.front_points})
+            front={k: v for k, v in front.items() if v is not None})
     except ValueError as exc:
         msg = str(exc)
         for flag, word in (("--controllers", "controller"), ("--speeds", "speed"),

@@ -55,6 +55,7 @@ from .registry import controller_names, get_controller
 from .sweep import RESULT_METRICS, logged_batch, run_one
 
 __all__ = ["DEFAULT_CONTROLLERS", "DEFAULT_SPEEDS", "DEFAULT_SEEDS", "TABLE_COLUMNS",
+           "FRONT_FLAGS",
            "FrontierStudy", "parse_controller", "run_study", "load_fronts",
            "frontier_distance", "study_table", "plot_study", "write_table",
            "format_table", "docs_page", "write_docs"]
@@ -132,6 +133,12 @@ def parse_controller(text: str) -> tuple[str, str, dict]:
     except ValueError as exc:
         raise ValueError(f"controller = {label!r} is invalid: {exc}") from None
     return label, name, dict(overrides)
+
+
+#: The ``ppfctl frontier`` flag of each option of the front (:func:`ppfctl.frontier.frontier`).
+FRONT_FLAGS = {"n_points": "--front-points", "deflection_limit": "--front-deflection-limit",
+               "force_limit": "--front-force-limit", "measured": "--front-measured",
+               "noise": "--front-noise"}
 
 
 def _check_options(front: Mapping[str, Any]) -> dict:
@@ -686,8 +693,7 @@ def _command(study: Mapping, docs: str) -> str:
             + " --seeds " + ",".join(str(s) for s in study["seeds"])
             + f" --duration {study['duration']:g} --controllers "
             + ",".join(study["controllers"])
-            + "".join(f" --front-{k.replace('_', '-')} {v}"
-                      for k, v in study.get("front", {}).items())
+            + "".join(f" {FRONT_FLAGS[k]} {v}" for k, v in study.get("front", {}).items())
             + f" --out frontier-study --docs {docs}")
 
 
