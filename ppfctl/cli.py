@@ -124,6 +124,13 @@ def _controller_arg(text: str):
     return spec
 
 
+def _check_file_folder(flag: str, path: str) -> None:
+    """The folder of an output file `path` exists and is writable, before any run."""
+    folder = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(folder) or not os.access(folder, os.W_OK):
+        raise UsageError(f"{flag} = {path!r} is invalid: its folder is not a writable folder")
+
+
 def _out_dir(path: str) -> str:
     """Create `path` if needed and check it is a writable folder, before any run."""
     if os.path.exists(path) and not os.path.isdir(path):
@@ -336,10 +343,7 @@ def _cmd_frontier(args) -> int:
     if args.front_points is not None and args.front_points < 2:
         raise UsageError(f"--front-points = {args.front_points} is invalid: must be >= 2")
     if args.docs:
-        folder = os.path.dirname(os.path.abspath(args.docs))
-        if not os.path.isdir(folder) or not os.access(folder, os.W_OK):
-            raise UsageError(f"--docs = {args.docs!r} is invalid: its folder is not a "
-                             "writable folder")
+        _check_file_folder("--docs", args.docs)
     front = {k: getattr(args, "front_" + flag[len("--front-"):].replace("-", "_"))
              for k, flag in FRONT_FLAGS.items()}
     try:
@@ -512,10 +516,7 @@ def _cmd_prove(args) -> int:
     from .symbolic import check_claims, errata_markdown, summary_counts
 
     if args.errata:
-        folder = os.path.dirname(os.path.abspath(args.errata))
-        if not os.path.isdir(folder) or not os.access(folder, os.W_OK):
-            raise UsageError(f"--errata = {args.errata!r} is invalid: its folder is not a "
-                             "writable folder")
+        _check_file_folder("--errata", args.errata)
     claims = check_claims()
     undecided = [c.id for c in claims if c.status == "undecided"]
     if args.errata:
@@ -613,10 +614,7 @@ def _cmd_degrade(args) -> int:
     if args.workers is not None and args.workers < 1:
         raise UsageError(f"--workers = {args.workers} is invalid: must be >= 1")
     if args.figure:
-        folder = os.path.dirname(os.path.abspath(args.figure))
-        if not os.path.isdir(folder) or not os.access(folder, os.W_OK):
-            raise UsageError(f"--figure = {args.figure!r} is invalid: its folder is not a "
-                             "writable folder")
+        _check_file_folder("--figure", args.figure)
     bar = tqdm(total=len(systems()) * len(CONDITIONS), desc="degrade", unit="run",
                file=sys.stderr, disable=args.json and not sys.stderr.isatty())
     rows = degradation(duration=args.duration, speed_kmh=args.speed, seed=args.seed,

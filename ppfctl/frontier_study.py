@@ -310,7 +310,15 @@ def _front_of(record: Mapping) -> Front:
 
 def _front_records(speeds: Sequence[float], options: Mapping) -> list[dict]:
     """The fronts at `speeds` as JSON records (a worker's task)."""
-    fronts = frontier(paper_scenario("random"), speeds=tuple(speeds), **options)
+    import warnings
+
+    from scipy.linalg import LinAlgWarning
+
+    with warnings.catch_warnings():
+        # the sweep's extreme weightings make ill-conditioned Riccati solves; such a
+        # design is dominated or, if it were not, checked by its own covariance
+        warnings.simplefilter("ignore", LinAlgWarning)
+        fronts = frontier(paper_scenario("random"), speeds=tuple(speeds), **options)
     return [_front_record(fronts[float(v)]) for v in speeds]
 
 
