@@ -315,8 +315,9 @@ def _front_records(speeds: Sequence[float], options: Mapping) -> list[dict]:
     from scipy.linalg import LinAlgWarning
 
     with warnings.catch_warnings():
-        # the sweep's extreme weightings make ill-conditioned Riccati solves; such a
-        # design is dominated or, if it were not, checked by its own covariance
+        # the sweep's extreme weightings make ill-conditioned Riccati solves; the
+        # covariance of the gain returned is exact all the same, so each point is a
+        # design that exists
         warnings.simplefilter("ignore", LinAlgWarning)
         fronts = frontier(paper_scenario("random"), speeds=tuple(speeds), **options)
     return [_front_record(fronts[float(v)]) for v in speeds]
