@@ -636,7 +636,7 @@ def plot_study(rows: Sequence[dict], speed_kmh: float, front: Front | None = Non
     for a in (peak_ax, rms_ax):
         a.set_yscale("log")
         a.grid(True, which="both", alpha=0.3)
-    rms_ax.legend(fontsize=7, loc="best")
+    rms_ax.legend(fontsize=7, loc="upper right")
     peak_ax.legend(handles=peak_ax.get_lines()[-1:], fontsize=7, loc="upper right")
     n = len({r["seed"] for r in at_v})
     return _finish(fig, ax, path, title or f"{speed_kmh:g} km/h, {n} seed{'s' * (n != 1)} "
@@ -737,7 +737,9 @@ def docs_page(table: Sequence[dict], figures: Mapping[float, str], study: Mappin
         "frontier of `ppfctl.frontier.frontier`, the Pareto front of RMS body "
         "acceleration against RMS dynamic tyre load over a sweep of LQR weightings of "
         "the linearised car, stationary, with RMS deflection and force held within "
-        "limits. `NAME@PRESET` is a controller with a parameter set "
+        "limits. The front is the linearised car's stationary optimum over state "
+        "feedbacks; the runs are the nonlinear car's, from rest. `NAME@PRESET` is a "
+        "controller with a parameter set "
         "(`proposed@tuned`: the shipped `tuned` preset; `proposed`: the printed sets).", "",
         "How to read it:", "",
         "- a marker is the mean over the seeds, its bars the seeds' range; a hollow "
@@ -756,13 +758,17 @@ def docs_page(table: Sequence[dict], figures: Mapping[float, str], study: Mappin
         rows = [r for r in table if r["speed_kmh"] == v]
         parts += [f"## {v:g} km/h", ""]
         near = [r for r in rows if r["frontier_ratio"] is not None
-                and r["completed"] == r["runs"] and r["controller"] != "passive"]
+                and r["completed"] == r["runs"] and r["controller"] != "passive"
+                and r["peak_tyre_ratio"] is not None and r["peak_tyre_ratio"] < 1.0]
+        lead = ("Closest to the frontier among the controllers whose runs all complete "
+                "with the wheel on the road (peak tyre-load ratio < 1): ")
         if near:
             best = min(near, key=lambda r: r["frontier_ratio"])
-            parts += [f"Closest to the frontier among the controllers whose runs all "
-                      f"complete: {best['controller']}, {best['frontier_ratio']:.2f} times the "
+            parts += [lead + f"{best['controller']}, {best['frontier_ratio']:.2f} times the "
                       f"frontier's RMS acceleration at its tyre load "
                       f"({_f(best['reduction_pct'], '.1f')} % below passive).", ""]
+        else:
+            parts += [lead + "none.", ""]
         if v in figures:
             parts += [f"![RMS acceleration against the peak and the RMS tyre-load ratio at "
                       f"{v:g} km/h]({figures[v]})", ""]
