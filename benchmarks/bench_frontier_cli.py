@@ -1,4 +1,4 @@
-"""Wall and CPU time of ``ppfctl frontier`` on the issue's comparison.
+"""Wall and CPU time of ``ppfctl frontier`` on the full comparison of its default controllers.
 
     python benchmarks/bench_frontier_cli.py                  # 10 controllers x 4 speeds x 5 seeds x 50 s
     python benchmarks/bench_frontier_cli.py --available      # leave out controllers not registered

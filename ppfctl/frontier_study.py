@@ -472,7 +472,8 @@ def frontier_distance(front: Front, rms_acc: float, rms_tyre: float
     >>> from ppfctl.frontier_study import frontier_distance
     >>> f = Front(100.0, np.array([0.1, 0.2]), np.array([0.2, 0.1]), np.zeros(2),
     ...           np.zeros(2), ({}, {}), {"rms_acc": 0.26}, "plant")
-    >>> frontier_distance(f, 0.3, 0.15)
+    >>> ref, ratio, where = frontier_distance(f, 0.3, 0.15)
+    >>> round(ref, 12), round(ratio, 12), where
     (0.15, 2.0, 'within')
     >>> frontier_distance(f, 0.3, 0.05)
     (None, None, 'below')
@@ -527,8 +528,11 @@ def study_table(rows: Sequence[dict], fronts: Mapping[float, Front],
     >>> rows = [dict(run, controller="passive", rms_acc=0.4, rms_tyre_ratio=0.25),
     ...         dict(run, controller="x", rms_acc=0.3, rms_tyre_ratio=0.15)]
     >>> t = study_table(rows, {100.0: f})
-    >>> t[1]["reduction_pct"], t[1]["frontier_ratio"], t[0]["frontier_position"]
-    (25.0, 2.0, 'above')
+    >>> round(t[1]["reduction_pct"], 9), round(t[1]["frontier_ratio"], 9)
+    (25.0, 2.0)
+    >>> t[0]["frontier_position"]
+    'above'
+
     """
     order = list(dict.fromkeys(controllers or [r["controller"] for r in rows]))
     out = []
