@@ -532,7 +532,6 @@ def study_table(rows: Sequence[dict], fronts: Mapping[float, Front],
     (25.0, 2.0)
     >>> t[0]["frontier_position"]
     'above'
-
     """
     order = list(dict.fromkeys(controllers or [r["controller"] for r in rows]))
     out = []
