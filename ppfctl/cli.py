@@ -352,12 +352,8 @@ def _cmd_frontier(args) -> int:
             speeds_kmh=speeds, seeds=seeds, duration=args.duration,
             front={k: v for k, v in front.items() if v is not None})
     except ValueError as exc:
-        msg = str(exc)
-        for flag, word in (("--controllers", "controller"), ("--speeds", "speed"),
-                           ("--seeds", "seed")):
-            if msg.startswith(word):
-                msg = f"{flag}: {msg}"
-        raise UsageError(msg) from None
+        raise _flagged(exc, (("--controllers", "controller"), ("--speeds", "speed"),
+                             ("--seeds", "seed"))) from None
     _check_scheduler(args)
     try:
         res = run_study(study, args.out, workers=args.workers, scheduler=args.scheduler,
@@ -454,6 +450,15 @@ def _cmd_simulate(args) -> int:
     return 0
 
 
+def _flagged(exc: ValueError, flags) -> UsageError:
+    """`exc`'s message led by the flag (of ``(flag, start)`` pairs) whose value it names."""
+    msg = str(exc)
+    for flag, word in flags:
+        if msg.startswith(word):
+            return UsageError(f"{flag}: {msg}")
+    return UsageError(msg)
+
+
 def _grid_from(args):
     from .sweep import SweepGrid, parse_range
 
@@ -480,12 +485,8 @@ def _grid_from(args):
                          duration=args.duration, disturbance=args.disturbance,
                          output_dt=args.output_dt)
     except ValueError as exc:
-        msg = str(exc)
-        for flag, word in (("--controller", "controller ="), ("--speeds", "speed ="),
-                           ("--seeds", "seed")):
-            if msg.startswith(word):
-                msg = f"{flag}: {msg}"
-        raise UsageError(msg) from None
+        raise _flagged(exc, (("--controller", "controller ="), ("--speeds", "speed ="),
+                             ("--seeds", "seed"))) from None
 
 
 def _cmd_sweep(args) -> int:
