@@ -1,6 +1,6 @@
 """The ``ppfctl`` command: the parser of every command, and the dispatch to the
 command's module (:mod:`ppfctl.cli.simulate`, ``sweep``, ``prove``, ``verify``,
-``reproduce``, ``degrade`` and ``tune``).
+``reproduce``, ``degrade``, ``tune`` and ``frontier``).
 
 Every invalid value is reported on one line naming the flag or parameter and
 the rule, with exit status 2, before anything is simulated or written.
@@ -14,7 +14,7 @@ import argparse
 import sys
 from typing import Sequence
 
-from . import degrade, prove, reproduce, simulate, sweep, tune, verify
+from . import degrade, frontier, prove, reproduce, simulate, sweep, tune, verify
 from .args import _Parser
 
 __all__ = ["main", "build_parser"]
@@ -22,7 +22,7 @@ __all__ = ["main", "build_parser"]
 #: The commands, in the order of ``ppfctl --help``: each module adds its
 #: parser and runs it.
 COMMANDS = {"simulate": simulate, "sweep": sweep, "prove": prove, "verify": verify,
-            "reproduce": reproduce, "degrade": degrade, "tune": tune}
+            "reproduce": reproduce, "degrade": degrade, "tune": tune, "frontier": frontier}
 
 
 def build_parser() -> argparse.ArgumentParser:

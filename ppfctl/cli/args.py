@@ -128,6 +128,22 @@ def _out_dir(path: str) -> str:
     return path
 
 
+def _check_file_folder(flag: str, path: str) -> None:
+    """The folder of an output file `path` exists and is writable, before any run."""
+    folder = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(folder) or not os.access(folder, os.W_OK):
+        raise UsageError(f"{flag} = {path!r} is invalid: its folder is not a writable folder")
+
+
+def _flagged(exc: ValueError, flags) -> UsageError:
+    """`exc`'s message led by the flag (of ``(flag, start)`` pairs) whose value it names."""
+    msg = str(exc)
+    for flag, word in flags:
+        if msg.startswith(word):
+            return UsageError(f"{flag}: {msg}")
+    return UsageError(msg)
+
+
 def controller_help() -> str:
     """The help text of ``--controller``, naming the registered controllers."""
     from ..loop.registry import controller_names

@@ -4,10 +4,9 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
 
-from .args import UsageError, _positive_float, _seed
+from .args import UsageError, _check_file_folder, _positive_float, _seed
 
 __all__ = ["add_parser", "run"]
 
@@ -36,10 +35,7 @@ def run(args) -> int:
     if args.workers is not None and args.workers < 1:
         raise UsageError(f"--workers = {args.workers} is invalid: must be >= 1")
     if args.figure:
-        folder = os.path.dirname(os.path.abspath(args.figure))
-        if not os.path.isdir(folder) or not os.access(folder, os.W_OK):
-            raise UsageError(f"--figure = {args.figure!r} is invalid: its folder is not a "
-                             "writable folder")
+        _check_file_folder("--figure", args.figure)
     bar = tqdm(total=len(systems()) * len(CONDITIONS), desc="degrade", unit="run",
                file=sys.stderr, disable=args.json and not sys.stderr.isatty())
     rows = degradation(duration=args.duration, speed_kmh=args.speed, seed=args.seed,

@@ -6,8 +6,8 @@ import argparse
 import os
 import sys
 
-from .args import (UsageError, _batch_args, _check_scheduler, _controller_arg, _positive_float,
-                   controller_help)
+from .args import (UsageError, _batch_args, _check_scheduler, _controller_arg, _flagged,
+                   _positive_float, controller_help)
 
 __all__ = ["add_parser", "run"]
 
@@ -38,12 +38,8 @@ def _grid_from(args):
                          duration=args.duration, disturbance=args.disturbance,
                          output_dt=args.output_dt)
     except ValueError as exc:
-        msg = str(exc)
-        for flag, word in (("--controller", "controller ="), ("--speeds", "speed ="),
-                           ("--seeds", "seed")):
-            if msg.startswith(word):
-                msg = f"{flag}: {msg}"
-        raise UsageError(msg) from None
+        raise _flagged(exc, (("--controller", "controller ="), ("--speeds", "speed ="),
+                             ("--seeds", "seed"))) from None
 
 
 def add_parser(sub) -> argparse.ArgumentParser:
