@@ -20,7 +20,9 @@ from . import DEFAULT_SEEDS, DEFAULT_SPEEDS, RMS_TYRE
 
 __all__ = ["FrontierStudy", "parse_controller", "COLUMNS"]
 
+# the RMS tyre load is computed here from a run's output when its metrics lack it
 _ROW_METRICS = RESULT_METRICS + (() if RMS_TYRE in RESULT_METRICS else (RMS_TYRE,))
+
 #: Columns of the log ``results.csv`` of a study.
 COLUMNS = ("run_id", "controller", "speed_kmh", "seed") + _ROW_METRICS
 
