@@ -4,10 +4,9 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
 
-from .args import UsageError, _positive_float, _seed
+from .args import UsageError, _check_file_folder, _positive_float, _seed
 
 __all__ = ["add_parser", "run"]
 
@@ -40,10 +39,7 @@ def run(args) -> int:
     if args.workers is not None and args.workers < 1:
         raise UsageError(f"--workers = {args.workers} is invalid: must be >= 1")
     if args.figure:
-        folder = os.path.dirname(os.path.abspath(args.figure))
-        if not os.path.isdir(folder) or not os.access(folder, os.W_OK):
-            raise UsageError(f"--figure = {args.figure!r} is invalid: its folder is not a "
-                             "writable folder")
+        _check_file_folder("--figure", args.figure)
     controllers = None
     if args.controller is not None:
         controllers = [c.strip() for c in args.controller.split(",") if c.strip()]

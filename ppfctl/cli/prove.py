@@ -7,10 +7,9 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
 
-from .args import UsageError
+from .args import _check_file_folder
 
 __all__ = ["add_parser", "run", "PROVE_UNDECIDED"]
 
@@ -35,10 +34,7 @@ def run(args) -> int:
     from ..analysis.symbolic import check_claims, errata_markdown, summary_counts
 
     if args.errata:
-        folder = os.path.dirname(os.path.abspath(args.errata))
-        if not os.path.isdir(folder) or not os.access(folder, os.W_OK):
-            raise UsageError(f"--errata = {args.errata!r} is invalid: its folder is not a "
-                             "writable folder")
+        _check_file_folder("--errata", args.errata)
     claims = check_claims()
     undecided = [c.id for c in claims if c.status == "undecided"]
     if args.errata:
