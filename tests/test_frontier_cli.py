@@ -67,14 +67,14 @@ def test_cli_writes_log_table_figure_and_fronts(tiny):
     assert list(fronts) == [100.0] and np.all(np.diff(fronts[100.0].rms_tyre) > 0)
 
 
-def test_rms_tyre_ratio_is_the_runs_tyre_load_rms(tiny):
+def test_rms_tyre_load_ratio_is_the_runs_tyre_load_rms(tiny):
     import ppfctl
     from ppfctl.analysis.signals import rms
 
     row = [r for r in read_results(tiny / "study")
            if r["controller"] == "passive" and r["seed"] == 1][0]
     res = ppfctl.simulate("random", "passive", speed_kmh=100.0, seed=1, duration=5.0)
-    assert_allclose(row["rms_tyre_ratio"], rms(res.outputs["tyre_load_ratio"], res.time),
+    assert_allclose(row["rms_tyre_load_ratio"], rms(res.outputs["tyre_load_ratio"], res.time),
                     rtol=1e-9)
 
 
@@ -210,13 +210,13 @@ def test_distance_to_frontier_on_a_constructed_case(tyre, acc, ref, ratio, where
 def test_table_on_a_constructed_case():
     base = dict(speed_kmh=100.0, max_deflection=0.01, max_force=0.0)
     rows = [dict(base, controller="passive", seed=0, completed=True, rms_acc=0.24,
-                 rms_tyre_ratio=0.04, max_tyre_load_ratio=0.2),
+                 rms_tyre_load_ratio=0.04, max_tyre_load_ratio=0.2),
             dict(base, controller="passive", seed=1, completed=True, rms_acc=0.28,
-                 rms_tyre_ratio=0.04, max_tyre_load_ratio=0.3),
+                 rms_tyre_load_ratio=0.04, max_tyre_load_ratio=0.3),
             dict(base, controller="x", seed=0, completed=True, rms_acc=0.10,
-                 rms_tyre_ratio=0.10, max_tyre_load_ratio=0.5, max_force=900.0),
+                 rms_tyre_load_ratio=0.10, max_tyre_load_ratio=0.5, max_force=900.0),
             dict(base, controller="x", seed=1, completed=False, rms_acc=0.20,
-                 rms_tyre_ratio=0.20, max_tyre_load_ratio=1.1, max_force=1200.0)]
+                 rms_tyre_load_ratio=0.20, max_tyre_load_ratio=1.1, max_force=1200.0)]
     t = {r["controller"]: r for r in study_table(rows, {100.0: _front()})}
     x = t["x"]
     assert (x["runs"], x["completed"]) == (2, 1)

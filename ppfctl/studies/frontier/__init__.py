@@ -53,8 +53,8 @@ DEFAULT_SPEEDS = (20.0, 40.0, 60.0, 100.0)
 #: Seeds of the random road.
 DEFAULT_SEEDS = (0, 1, 2, 3, 4)
 
-#: The RMS dynamic tyre-load ratio of a run, a metric of the study.
-RMS_TYRE = "rms_tyre_ratio"
+#: The RMS dynamic tyre-load ratio of a run (a metric of every run, :mod:`ppfctl.analysis.metrics`).
+RMS_TYRE = "rms_tyre_load_ratio"
 
 #: The ``ppfctl frontier`` flag of each option of the front (:func:`ppfctl.analysis.frontier.frontier`).
 FRONT_FLAGS = {"n_points": "--front-points", "deflection_limit": "--front-deflection-limit",

@@ -53,7 +53,7 @@ def plot_study(rows: Sequence[dict], speed_kmh: float, front: Front | None = Non
     --------
     >>> from ppfctl.studies.frontier.figures import plot_study
     >>> run = dict(speed_kmh=100.0, seed=0, controller="passive", completed=True,
-    ...            rms_acc=0.26, max_tyre_load_ratio=0.2, rms_tyre_ratio=0.04)
+    ...            rms_acc=0.26, max_tyre_load_ratio=0.2, rms_tyre_load_ratio=0.04)
     >>> fig = plot_study([run], 100.0)
     >>> [a.get_xlabel() for a in fig.axes]
     ['peak tyre-load ratio', 'RMS dynamic tyre-load ratio']

@@ -11,17 +11,14 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from ...analysis.metrics import METRIC_NAMES
-from ...analysis.signals import rms
 from ...loop.registry import controller_names, get_controller
 from ...params.presets import load_params
 from ..sweep import RESULT_METRICS, run_one
-from . import DEFAULT_SEEDS, DEFAULT_SPEEDS, RMS_TYRE
+from . import DEFAULT_SEEDS, DEFAULT_SPEEDS
 
 __all__ = ["FrontierStudy", "parse_controller", "COLUMNS"]
 
-# the RMS tyre load is computed here from a run's output when its metrics lack it
-_ROW_METRICS = RESULT_METRICS + (() if RMS_TYRE in RESULT_METRICS else (RMS_TYRE,))
+_ROW_METRICS = RESULT_METRICS
 
 #: Columns of the log ``results.csv`` of a study.
 COLUMNS = ("run_id", "controller", "speed_kmh", "seed") + _ROW_METRICS
@@ -218,14 +215,7 @@ class FrontierStudy:
 
 def _study_run(spec: dict) -> dict:
     """One run's row of ``results.csv``: :func:`~ppfctl.studies.sweep.run_one`'s, labelled."""
-    if RMS_TYRE in METRIC_NAMES:
-        row = run_one(spec)
-    else:
-        # a run's metrics do not carry the RMS tyre load: computed from its output
-        row = run_one(dict(spec, attributes=("time", "outputs", "output_labels")))
-        t, y, labels = (row.pop(k) for k in ("time", "outputs", "output_labels"))
-        row[RMS_TYRE] = (rms(y[labels.index("tyre_load_ratio")], t) if t.size
-                         else None)
+    row = run_one(spec)
     out = {k: row[k] for k in _ROW_METRICS}
     out.update(run_id=spec["run_id"], controller=spec["label"], speed_kmh=spec["speed_kmh"],
                seed=spec["seed"])

@@ -105,8 +105,8 @@ def study_table(rows: Sequence[dict], fronts: Mapping[float, Front],
     ...           np.zeros(2), ({}, {}), {"rms_acc": 0.26}, "plant")
     >>> run = dict(speed_kmh=100.0, completed=True, max_tyre_load_ratio=0.5,
     ...            max_deflection=0.01, max_force=100.0)
-    >>> rows = [dict(run, controller="passive", rms_acc=0.4, rms_tyre_ratio=0.25),
-    ...         dict(run, controller="x", rms_acc=0.3, rms_tyre_ratio=0.15)]
+    >>> rows = [dict(run, controller="passive", rms_acc=0.4, rms_tyre_load_ratio=0.25),
+    ...         dict(run, controller="x", rms_acc=0.3, rms_tyre_load_ratio=0.15)]
     >>> t = study_table(rows, {100.0: f})
     >>> round(t[1]["reduction_pct"], 9), round(t[1]["frontier_ratio"], 9)
     (25.0, 2.0)
