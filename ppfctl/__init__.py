@@ -7,6 +7,7 @@ from .closedloop import closed_loop
 from .registry import ControllerSpec, register_controller
 from .simulate import SimulationResult, simulate
 from .sweep import SweepGrid, run_batch, sweep
+from . import ppfh2  # noqa: F401,E402  (registers "ppf-h2")
 
 __version__ = "0.1.0"
 
