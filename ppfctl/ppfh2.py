@@ -53,15 +53,18 @@ from .params import Scenario, paper_scenario
 from .ppf import performance, transform
 from .registry import ControllerSpec, get_controller, register_controller
 
-__all__ = ["NAME", "MEASUREMENTS", "OUTPUTS", "DEFAULT_WEIGHTS", "barrier",
+__all__ = ["NAME", "MEASUREMENTS", "OUTPUTS", "DEFAULT_WEIGHTS", "LIMITS", "barrier",
            "ppfh2_law", "ppfh2_output", "ppfh2_parameters", "ppfh2_spec", "load_preset",
-           "PRESET_FILE"]
+           "preset_spec", "PRESET_FILE", "run_metrics", "holdout"]
 
 NAME = "ppf-h2"
 MEASUREMENTS = ("x1", "x2", "x3", "x4", "y1", "y2")
 OUTPUTS = ("u", "u_nom", "u_ppf", "u1", "e1", "e2", "xi1", "xi2", "eps1", "eps2")
 #: Weights of :func:`ppfctl.frontier.lqr_design` for the nominal law (``q_acc = 1``).
 DEFAULT_WEIGHTS = {"q_tyre": 0.0316, "q_defl": 0.1, "r_force": 0.01}
+#: The aim's limits on every run: peak tyre-load ratio (eq. 4), deflection [m]
+#: (eq. 5 has 0.1), funnel ratio max |xi_i| / delta, force [N].
+LIMITS = {"tyre_load": 0.95, "deflection": 0.08, "funnel": 0.95, "force": 3000.0}
 #: The shipped preset (its command in the file), read by :func:`load_preset`.
 PRESET_FILE = "data/ppfh2_random.json"
 
@@ -114,7 +117,7 @@ def ppfh2_output(t, x, u, p):
 
 def ppfh2_parameters(scenario: Scenario | None = None, *, q_tyre: float | None = None,
                      q_defl: float | None = None, r_force: float | None = None,
-                     kb1: float = 0.02, kb2: float = 20.0, rho1: float = 0.075,
+                     kb1: float = 0.02, kb2: float = 20.0, rho1: float = 0.08,
                      rho2: float = 0.15) -> dict:
     """The controller's named parameters for a nominal car and LQR weights.
 
@@ -227,3 +230,104 @@ try:
     get_controller(NAME)
 except ValueError:
     register_controller(ppfh2_spec())
+
+
+def preset_spec() -> tuple[ControllerSpec, dict]:
+    """The shipped preset as ``(spec, scenario overrides)``."""
+    rec = load_preset()
+    return ppfh2_spec(rec["parameters"]), dict(rec.get("overrides", {}))
+
+
+def run_metrics(result, funnels: tuple = ("xi1", "xi2")) -> dict:
+    """The figures the aim judges a run by.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A run of any controller (``funnels`` its normalised-error outputs;
+        empty for a controller without funnels).
+    funnels : tuple of str
+        Output names of the funnel signals.
+
+    Returns
+    -------
+    dict
+        ``rms_acc`` [m/s^2], ``rms_tyre_ratio`` (RMS of the dynamic tyre
+        load over the static load, :math:`(F_t + F_b)/((m_s + m_u)g)`),
+        the worst values ``tyre_load``, ``deflection`` [m], ``funnel``
+        (:math:`\\max_i|\\xi_i|`, NaN without funnels), ``force`` [N],
+        ``xi0`` (:math:`\\max_i|\\xi_i(0)|`: Theorem 1's initial condition
+        holds when < 1) and ``completed``.
+    """
+    from .metrics import rms
+
+    t, o = np.asarray(result.time), result.outputs
+    fun = [np.asarray(o[f]) for f in funnels]
+    return {"rms_acc": result.metrics["rms_acc"],
+            "rms_tyre_ratio": rms(o["tyre_load_ratio"], t),
+            "tyre_load": result.metrics["max_tyre_load_ratio"],
+            "deflection": result.metrics["max_deflection"],
+            "funnel": float(max(np.max(np.abs(f)) for f in fun)) if fun else math.nan,
+            "force": result.metrics["max_force"],
+            "xi0": float(max(abs(f[0]) for f in fun)) if fun else math.nan,
+            "completed": bool(result.completed)}
+
+
+def holdout(spec: ControllerSpec | None = None, overrides: Mapping | None = None, *,
+            speeds=(20.0, 40.0, 60.0, 100.0), seeds=range(100, 105),
+            duration: float = 50.0, scenario: str = "random", fronts: dict | None = None
+            ) -> list[dict]:
+    """Runs of `spec` and of the passive car on held-out roads, with the frontier.
+
+    Parameters
+    ----------
+    spec : ControllerSpec, optional
+        Default: the shipped preset (:func:`preset_spec`, with its overrides).
+    overrides : mapping, optional
+        Scenario overrides of every run (default: the preset's with the
+        default `spec`, else none).
+    speeds, seeds, duration :
+        The roads (km/h, seeds never used in tuning, seconds).
+    scenario : str
+        Scenario name.
+    fronts : dict, optional
+        ``{speed: Front}`` of :func:`ppfctl.frontier.frontier`; computed
+        (default sweep) when not given.
+
+    Returns
+    -------
+    list of dict
+        One row per run: ``speed, seed``, :func:`run_metrics`, the passive
+        car's ``passive_rms_acc``, ``reduction`` (fraction below passive),
+        ``frontier_acc`` (:func:`~ppfctl.frontier.frontier_at` at the run's
+        RMS tyre ratio; NaN outside the front's range) and ``to_frontier``
+        (``rms_acc / frontier_acc - 1``).
+    """
+    from .frontier import frontier, frontier_at
+    from .simulate import simulate
+
+    if spec is None:
+        spec, preset_overrides = preset_spec()
+        overrides = preset_overrides if overrides is None else overrides
+    overrides = dict(overrides or {})
+    if fronts is None:
+        scn = paper_scenario(scenario).with_overrides(
+            {k: v for k, v in overrides.items() if not k.startswith("controller.")})
+        fronts = frontier(scn, speeds=tuple(float(v) for v in speeds))
+    rows = []
+    for v in speeds:
+        for seed in seeds:
+            kw = dict(speed_kmh=float(v), seed=int(seed), duration=duration,
+                      overrides=overrides)
+            r = simulate(scenario, spec, **kw)
+            passive = simulate(scenario, "passive", **kw).metrics["rms_acc"]
+            row = {"speed": float(v), "seed": int(seed), **run_metrics(r, spec.funnels),
+                   "passive_rms_acc": passive}
+            row["reduction"] = 1.0 - row["rms_acc"] / passive
+            try:
+                row["frontier_acc"] = frontier_at(fronts[float(v)], row["rms_tyre_ratio"])
+            except ValueError:  # outside the front's range of tyre loads
+                row["frontier_acc"] = math.nan
+            row["to_frontier"] = row["rms_acc"] / row["frontier_acc"] - 1.0
+            rows.append(row)
+    return rows
