@@ -83,8 +83,11 @@ def main(argv=None) -> int:
         spec = ppfh2_spec(params)
         overrides = {} if a.mu1 is None else {"reference.mu1": a.mu1}
     if a.write_preset:
-        cmd = "python benchmarks/ppfh2_holdout.py " + shlex.join(
-            sys.argv[1:] if argv is None else argv)
+        args = list(sys.argv[1:] if argv is None else argv)
+        if "--json" in args:  # where the rows go is not part of the design
+            i = args.index("--json")
+            del args[i:i + 2]
+        cmd = "python benchmarks/ppfh2_holdout.py " + shlex.join(args)
         rec = {"name": NAME, "controller": NAME, "scenario": "random", "command": cmd,
                "parameters": spec.parameters, "overrides": overrides}
         path = resources.files("ppfctl").joinpath(PRESET_FILE)
