@@ -464,6 +464,10 @@ def _cmd_verify(args) -> int:
     scn = resolve_scenario(args.scenario, speed_kmh=args.speed, duration=args.duration,
                            seed=args.seed, x0=args.x0, overrides=overrides)
     ic = initial_conditions(scn) if "theorem1" in spec.verifications else []
+    if "ppfh2" in spec.verifications:
+        from .ppfh2 import initial_conditions as ppfh2_initial
+
+        ic = ppfh2_initial(spec, scn)
     failed = [r for r in ic if not r["holds"]]
     if failed and not args.force:
         first = failed[0]

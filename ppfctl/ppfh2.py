@@ -55,7 +55,8 @@ from .registry import ControllerSpec, get_controller, register_controller
 
 __all__ = ["NAME", "MEASUREMENTS", "OUTPUTS", "DEFAULT_WEIGHTS", "LIMITS", "barrier",
            "ppfh2_law", "ppfh2_output", "ppfh2_parameters", "ppfh2_spec", "load_preset",
-           "preset_spec", "PRESET_FILE", "run_metrics", "holdout"]
+           "preset_spec", "PRESET_FILE", "run_metrics", "holdout", "initial_conditions",
+           "step_bounds", "verify_conditions"]
 
 NAME = "ppf-h2"
 MEASUREMENTS = ("x1", "x2", "x3", "x4", "y1", "y2")
@@ -331,3 +332,125 @@ def holdout(spec: ControllerSpec | None = None, overrides: Mapping | None = None
             row["to_frontier"] = row["rms_acc"] / row["frontier_acc"] - 1.0
             rows.append(row)
     return rows
+
+
+# --------------------------------------------------------------------------
+# The guarantee's conditions along a run (ppfctl.verify, verification "ppfh2")
+# --------------------------------------------------------------------------
+def initial_conditions(spec: ControllerSpec, scenario: Scenario) -> list[dict]:
+    """Theorem 1's initial condition for both funnels: :math:`|\\xi_i(0)| < 1`.
+
+    Rows as :func:`ppfctl.verify.initial_conditions` (``lhs`` is
+    :math:`\\rho_i(0)`, ``rhs`` :math:`|e_i(0)|`).
+    """
+    p = spec.kernel_params(spec.loop_params(scenario))
+    u = np.array(tuple(scenario.x0) + tuple(scenario.y0), dtype=float)
+    out = ppfh2_law(0.0, u, p)
+    rows = []
+    for i, (e, xi, rho0) in enumerate(((out[4], out[6], p[P_R10]),
+                                       (out[5], out[7], p[P_R20])), start=1):
+        ok = bool(math.isfinite(xi) and abs(xi) < 1.0)
+        rows.append({"step": i, "holds": ok, "lhs": float(rho0),
+                     "rhs": float(abs(e)) if math.isfinite(e) else None,
+                     "xi0": float(xi) if math.isfinite(xi) else None})
+    return rows
+
+
+def step_bounds(result) -> dict:
+    """The Lyapunov bounds of Steps 1-2 evaluated along a run.
+
+    Step 1: :math:`\\dot V_1 \\le r_1|\\varepsilon_1|(Q_1 - k_{b1}|\\varepsilon_1|)`
+    with :math:`Q_1 = |e_2 + 2k_{b1}\\xi_1 - \\xi_1\\dot\\rho_1|`, so
+    :math:`|\\varepsilon_1| \\le \\max(|\\varepsilon_1(0)|, \\bar Q_1/k_{b1})`.
+    Step 2: with :math:`\\kappa = \\theta\\hat m_s k_{b2}` (the plant's
+    :math:`\\theta = 1/m_s`), :math:`Q_2 = |\\theta(\\chi + u_0) + (f+g)/M
+    - \\dot u_1 - \\xi_2\\dot\\rho_2 + 2\\kappa\\xi_2|` and
+    :math:`|\\varepsilon_2| \\le \\max(|\\varepsilon_2(0)|, \\bar Q_2/\\kappa)`
+    (claims ``ppfh2_step1``, ``ppfh2_step2``). :math:`\\theta(\\chi + u_0)` is the
+    body acceleration less the barrier's share, :math:`(f+g)/M` the
+    reference's forces (eq. 7-8) and :math:`\\dot u_1 = -k_{b1}\\beta'(\\xi_1)
+    \\dot\\xi_1` exactly.
+
+    Returns
+    -------
+    dict
+        ``max_eps1, bound1, max_eps2, bound2``; ``Q1``, ``Q2`` the arrays.
+    """
+    from .ppf import performance_dot
+    from .reference import pack_reference, reference_forces, reference_params
+
+    spec, scn = result.controller_spec, result.scenario
+    p = spec.kernel_params(spec.loop_params(scn))
+    t, o = np.asarray(result.time), result.outputs
+    rp = pack_reference(reference_params(scn.reference))
+    fg = np.array([sum(reference_forces(a, b, rp)[:2]) for a, b in zip(o["y1"], o["y2"])])
+    rho1 = np.array([performance(s, p[P_R10], p[P_R1I], p[P_L1]) for s in t])
+    rho1_dot = np.array([performance_dot(s, p[P_R10], p[P_R1I], p[P_L1]) for s in t])
+    rho2_dot = np.array([performance_dot(s, p[P_R20], p[P_R2I], p[P_L2]) for s in t])
+    xi1, xi2 = np.asarray(o["xi1"]), np.asarray(o["xi2"])
+    kb1 = p[P_KB1]
+    kappa = p[P_M] * p[P_KB2] / scn.plant.m_s
+    xi1_dot = ((np.asarray(o["z2"]) - np.asarray(o["y2"])) - xi1 * rho1_dot) / rho1
+    u1_dot = -kb1 * (2.0 / (1.0 - xi1 ** 2) - 2.0) * xi1_dot
+    body = np.asarray(o["zs_ddot"]) - np.asarray(o["u_ppf"]) / scn.plant.m_s
+    Q1 = np.abs(np.asarray(o["e2"]) + 2 * kb1 * xi1 - xi1 * rho1_dot)
+    Q2 = np.abs(body + fg / scn.reference.M - u1_dot - xi2 * rho2_dot + 2 * kappa * xi2)
+    e1, e2 = np.abs(o["eps1"]), np.abs(o["eps2"])
+    return {"max_eps1": float(np.max(e1)), "bound1": float(max(e1[0], np.max(Q1) / kb1)),
+            "max_eps2": float(np.max(e2)), "bound2": float(max(e2[0], np.max(Q2) / kappa)),
+            "Q1": Q1, "Q2": Q2}
+
+
+def verify_conditions(result) -> list:
+    """The new design's conditions along a run, as :class:`ppfctl.verify.Condition`.
+
+    ``funnel1``, ``funnel2`` (:math:`|\\xi_i| < 1`, worst :math:`|\\xi_i|`);
+    ``step1_bound``, ``step2_bound`` (:func:`step_bounds`: the run's
+    :math:`\\max|\\varepsilon_i|` within the proof's bound computed from the
+    run's :math:`\\bar Q_i`); ``reference_base`` (the reference is driven by
+    :math:`\\ddot z_u`, which makes :math:`\\ddot z_u` cancel from
+    :math:`\\dot e_2`, eq. 20); ``reference_domain`` (:math:`y_1` inside the
+    interval where eq. 7 is real, the hypothesis Lemma 1 was to give);
+    ``deflection_by_funnel`` (:math:`\\rho_1 + \\max|y_1|` within the stroke
+    :math:`z_{max}`: eq. 5 by construction); ``barrier_share`` (RMS of the
+    barrier force over the RMS force: how idle the funnels were; limit 0.1).
+    """
+    from .verify import Condition, _worst
+
+    spec, scn = result.controller_spec, result.scenario
+    p = spec.kernel_params(spec.loop_params(scn))
+    t, o = np.asarray(result.time), result.outputs
+    conds = []
+    for i in (1, 2):
+        xi = np.abs(np.asarray(o[f"xi{i}"]))
+        conds.append(_worst(xi, t, 1.0, f"funnel{i}", f"|xi{i}| / delta"))
+    b = step_bounds(result)
+    for i in (1, 2):
+        w, lim = b[f"max_eps{i}"], b[f"bound{i}"]
+        conds.append(Condition(f"step{i}_bound", w <= lim * (1 + 1e-9), w, lim, lim - w, None,
+                               f"max |eps{i}| = {w:.4g} within max(|eps{i}(0)|, sup Q{i} / k) "
+                               f"= {lim:.4g}"))
+    base = scn.reference.base
+    conds.append(Condition("reference_base", base == "unsprung", 0.0 if base == "unsprung"
+                           else 1.0, 0.5, 0.5 if base == "unsprung" else -0.5, None,
+                           f"reference.base = {base!r} (zu_ddot cancels from e2_dot only "
+                           "with 'unsprung')"))
+    lo, hi = scn.reference.y1_domain
+    y1 = np.asarray(o["y1"])
+    gap = np.minimum(y1 - lo, hi - y1) / (0.5 * (hi - lo))
+    conds.append(_worst(gap, t, 0.0, "reference_domain",
+                        "distance of y1 to eq. (7)'s domain, relative to its half-width",
+                        larger_is_worse=False))
+    reach = p[P_R1I] + float(np.max(np.abs(y1)))
+    if p[P_R10] > p[P_R1I]:
+        reach = max(reach, p[P_R10] + float(np.max(np.abs(y1))))
+    conds.append(Condition("deflection_by_funnel", reach < scn.plant.z_max, reach,
+                           scn.plant.z_max, scn.plant.z_max - reach, None,
+                           f"rho1 + max|y1| = {reach:.4g} m against z_max "
+                           f"{scn.plant.z_max:.4g} m (eq. 5)"))
+    from .metrics import rms
+
+    share = rms(o["u_ppf"], t) / max(rms(o["u"], t), 1e-300)
+    conds.append(Condition("barrier_share", share < 0.1, share, 0.1, 0.1 - share, None,
+                           f"RMS barrier force / RMS force = {share:.3g}"))
+    return conds

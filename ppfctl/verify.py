@@ -169,7 +169,8 @@ def verify(result, stability: bool = True) -> VerificationReport:
     Parameters
     ----------
     result : SimulationResult
-        A run of a PPF controller (``"proposed"``) or any other (the funnel
+        A run of a PPF controller (``"proposed"``, or ``"ppf-h2"``:
+        :func:`ppfctl.ppfh2.verify_conditions`) or any other (the funnel
         conditions are then skipped).
     stability : bool
         Also linearise the closed loop (:func:`local_stability`).
@@ -203,6 +204,11 @@ def verify(result, stability: bool = True) -> VerificationReport:
         frac = float(np.mean(gap > 0)) if gap.size else math.nan
         c.detail += f"; holds {100 * frac:.1f} % of the time (mixes N with m/s: see eq28)"
         conds.append(c)
+    if "ppfh2" in result.controller_spec.verifications:
+        from .ppfh2 import initial_conditions as ppfh2_initial, verify_conditions
+
+        report.initial_conditions = ppfh2_initial(result.controller_spec, scn)
+        conds.extend(verify_conditions(result))
     conds.append(_worst(np.abs(result.outputs["tyre_load_ratio"]), t, 1.0, "tyre_load",
                         "|F_t + F_b| / ((m_s + m_u) g), eq. (4)"))
     conds.append(_worst(np.abs(result.outputs["z1"]), t, scn.plant.z_max, "deflection",
