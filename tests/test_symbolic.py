@@ -34,6 +34,8 @@ EXPECTED = {
     "units_eq6": "refuted", "units_A1": "refuted", "units_eq53": "refuted",
     "units_eq38": "refuted", "units_eq54": "refuted", "units_eq34": "refuted",
     "units_eq50": "refuted",
+    "ppfh2_barrier": "proved", "ppfh2_cancel": "proved", "ppfh2_step1": "proved",
+    "ppfh2_step2": "proved", "ppfh2_bound": "proved",
 }
 
 

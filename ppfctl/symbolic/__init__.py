@@ -21,15 +21,16 @@ check from the statement it checks:
 Modules by topic: ``transform`` (eq. 10-12, 24, 32, 37), ``lyapunov``
 (eq. 3, 19-31, Remark 4), ``tyre`` (eq. 33-36), ``fac`` (eq. 38-54),
 ``appendix`` ((A1)-(A4), Lemma 1, Theorem 1's initial condition),
-``units``, and ``invariant`` (the quarter car's invariant point, a limit of
-every controller rather than a claim of the paper); ``core`` holds the registry. A claim's mutation (``Spec.mutate``)
+``units``, ``invariant`` (the quarter car's invariant point, a limit of
+every controller rather than a claim of the paper), and ``ppfh2`` (the new
+steps of the ``ppf-h2`` design's guarantee); ``core`` holds the registry. A claim's mutation (``Spec.mutate``)
 is a changed statement its check must answer with the opposite verdict.
 """
 from __future__ import annotations
 
 import re
 
-from . import transform, lyapunov, tyre, fac, appendix, units, invariant  # noqa: F401  (register claims)
+from . import transform, lyapunov, tyre, fac, appendix, units, invariant, ppfh2  # noqa: F401  (register claims)
 from .appendix import lemma1_bound
 from .core import REGISTRY, STATUSES, Claim, Spec, Verdict
 from .tyre import tyre_load_bound
