@@ -113,7 +113,7 @@ def test_user_funnel_signal_stops_the_run():
 
 
 def test_builtins_are_registered_specs():
-    assert set(controller_names()) == {"passive", "proposed", "fac", "fac-ppf"}
+    assert set(controller_names()) == {"passive", "proposed", "fac", "fac-ppf", "ppf-h2"}
     assert get_controller("proposed").stiff and not get_controller("passive").stiff
     assert get_controller("fac-ppf").funnels == ("xi1",)
     assert resolve_controller("fac") is get_controller("fac")
