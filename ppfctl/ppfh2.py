@@ -64,7 +64,7 @@ OUTPUTS = ("u", "u_nom", "u_ppf", "u1", "e1", "e2", "xi1", "xi2", "eps1", "eps2"
 #: Weights of :func:`ppfctl.frontier.lqr_design` for the nominal law (``q_acc = 1``).
 DEFAULT_WEIGHTS = {"q_tyre": 0.0316, "q_defl": 0.1, "r_force": 0.01}
 #: The aim's limits on every run: peak tyre-load ratio (eq. 4), deflection [m]
-#: (eq. 5 has 0.1), funnel ratio max |xi_i| / delta, force [N].
+#: (eq. 5 has 0.1), funnel ratio :math:`\max_i|\xi_i|/\delta`, force [N].
 LIMITS = {"tyre_load": 0.95, "deflection": 0.08, "funnel": 0.95, "force": 3000.0}
 #: The shipped preset (its command in the file), read by :func:`load_preset`.
 PRESET_FILE = "data/ppfh2_random.json"
