@@ -37,7 +37,8 @@ from .layout import KERNELS, SIGNAL_CODES
 if TYPE_CHECKING:
     import control
 
-__all__ = ["ControllerSpec", "MEASURABLE", "register_controller", "get_controller",
+__all__ = ["ControllerSpec", "MEASURABLE", "register_controller", "register_factory",
+           "get_controller",
            "controller_names", "resolve_controller", "statespace_controller",
            "gain_controller", "load_controller"]
 
@@ -281,7 +282,9 @@ class ControllerSpec:
         return (self.with_parameters(mine) if mine else self), rest
 
 
-_REGISTRY: dict[str, ControllerSpec] = {}
+#: name -> spec, or the factory that builds it on its first look-up
+#: (:func:`register_factory`)
+_REGISTRY: dict[str, ControllerSpec | Callable[[], ControllerSpec]] = {}
 
 
 def register_controller(spec: ControllerSpec, replace: bool = False) -> ControllerSpec:
@@ -309,6 +312,33 @@ def register_controller(spec: ControllerSpec, replace: bool = False) -> Controll
     return spec
 
 
+def register_factory(name: str, factory: Callable[[], ControllerSpec]) -> None:
+    """Register `name` now and build its spec with ``factory()`` on its first look-up.
+
+    For a controller whose spec is costly to build (its kernels compile with
+    numba, its defaults need a design): listing the controllers, as the
+    command line's help does, builds nothing.
+
+    Raises
+    ------
+    ValueError
+        The name is taken, or `factory` is not callable.
+
+    Examples
+    --------
+    >>> from ppfctl.loop.registry import ControllerSpec, register_factory, get_controller
+    >>> register_factory("doc-late", lambda: ControllerSpec(
+    ...     "doc-late", ("u",), output=lambda t, x, u, p: (0.0,)))
+    >>> get_controller("doc-late").name
+    'doc-late'
+    """
+    if not callable(factory):
+        raise ValueError(f"factory = {factory!r} is invalid: must be callable")
+    if name in _REGISTRY:
+        raise ValueError(f"controller {name!r} is already registered")
+    _REGISTRY[name] = factory
+
+
 def controller_names(include_internal: bool = False) -> tuple:
     """Names of the registered controllers (without ``"held"``, a sampled run's own)."""
     return tuple(n for n in _REGISTRY if include_internal or n != "held")
@@ -317,12 +347,15 @@ def controller_names(include_internal: bool = False) -> tuple:
 def get_controller(name: str) -> ControllerSpec:
     """The registered spec of `name`; ValueError naming the registered ones."""
     try:
-        return _REGISTRY[name]
+        spec = _REGISTRY[name]
     except (KeyError, TypeError):
         raise ValueError(f"controller = {name!r} is invalid: must be one of "
                          + ", ".join(repr(c) for c in controller_names())
                          + ", a ControllerSpec, a control.StateSpace or (K, measurements)"
                          ) from None
+    if not isinstance(spec, ControllerSpec):
+        spec = _REGISTRY[name] = spec()
+    return spec
 
 
 def statespace_controller(sys: control.StateSpace, measurements: Sequence[str] | None = None,
