@@ -229,7 +229,7 @@ def readme_layout() -> str:
 
 def test_readme_layout_matches_the_tree():
     layout = readme_layout()
-    named = set(re.findall(r"`([a-z_]+)/?`", layout))
+    named = set(re.findall(r"`([a-z0-9_]+)/?`", layout))
     tree = set()
     for m, path in MODULES.items():
         parts = m.split(".")[1:]
