@@ -33,7 +33,7 @@ def add_parser(sub) -> argparse.ArgumentParser:
 
 def run(args) -> int:
     from ..simulation.simulate import resolve_scenario, simulate
-    from ..analysis.verify import initial_conditions, verify
+    from ..analysis.verify import initial_conditions, ppfh2_initial_conditions, verify
 
     if args.seed is not None and args.scenario != "random":
         raise UsageError(f"--seed is only used with --scenario random, not {args.scenario}")
@@ -41,6 +41,8 @@ def run(args) -> int:
     scn = resolve_scenario(args.scenario, speed_kmh=args.speed, duration=args.duration,
                            seed=args.seed, x0=args.x0, overrides=overrides)
     ic = initial_conditions(scn) if "theorem1" in spec.verifications else []
+    if "ppfh2" in spec.verifications:
+        ic = ppfh2_initial_conditions(spec, scn)
     failed = [r for r in ic if not r["holds"]]
     if failed and not args.force:
         first = failed[0]

@@ -5,8 +5,15 @@ Importing :mod:`ppfctl.loop` registers them (its ``__init__`` imports this
 module), so every look-up in the registry sees them. Each spec reaches its
 family's kernels (:mod:`ppfctl.blocks.controllers`) only when a run needs
 them, so listing the controllers (the command line's help) loads no numba.
+The baselines (:mod:`ppfctl.blocks.controllers.baselines`) are plain
+kernels, compiled by :mod:`ppfctl.loop.userkernels` on a run's first use.
+``ppf-h2`` (:mod:`ppfctl.blocks.controllers.ppfh2`) runs as a user's kernels
+do, and its defaults need an LQR design: its spec is built on its first
+look-up (:func:`~ppfctl.loop.registry.register_factory`).
 """
 from __future__ import annotations
+
+from typing import Mapping
 
 import numpy as np
 
@@ -14,16 +21,19 @@ from ..blocks.controllers import baselines as _bl
 from ..blocks.signals import (CONTROLLER_INPUTS, FAC_OUTPUTS, FAC_PPF_OUTPUTS, HELD_OUTPUTS,
                               PASSIVE_OUTPUTS, PLANT_STATES, PROPOSED_OUTPUTS)
 from ..params.scenario import Scenario
-from .registry import ControllerSpec, register_controller
+from .registry import ControllerSpec, register_controller, register_factory
+
+__all__ = ["BASELINES", "ppfh2_spec"]
 
 
 def _family(name: str):
     """The block module of a built-in controller family, imported when a run
     needs it: it compiles its kernels with numba, which listing, checking or
     describing the controllers (the command line's help) does not need."""
-    from ..blocks.controllers import fac, held, passive, proposed
+    from ..blocks.controllers import fac, held, passive, ppfh2, proposed
 
-    return {"fac": fac, "held": held, "passive": passive, "proposed": proposed}[name]
+    return {"fac": fac, "held": held, "passive": passive, "ppfh2": ppfh2,
+            "proposed": proposed}[name]
 
 
 def _fac_options(scenario: Scenario, ppf: bool) -> dict:
@@ -84,6 +94,51 @@ def _fac_spec(name: str, ppf: bool) -> ControllerSpec:
         sampled_law=_fac_sampled(len(outputs)))
 
 
+def ppfh2_spec(parameters: Mapping[str, float] | None = None, name: str = "ppf-h2"
+               ) -> ControllerSpec:
+    """The :class:`~ppfctl.loop.registry.ControllerSpec` of ``ppf-h2``.
+
+    Parameters
+    ----------
+    parameters : mapping, optional
+        Values of some or all of its parameters, with or without the
+        ``controller.`` prefix
+        (:func:`~ppfctl.blocks.controllers.ppfh2.ppfh2_parameters` gives all
+        of them; missing ones take its defaults).
+    name : str
+        Registry name.
+
+    Returns
+    -------
+    ControllerSpec
+        A user-kernel spec watching the funnels ``xi1``, ``xi2``, verified by
+        ``"ppfh2"`` (:func:`ppfctl.analysis.verify.ppfh2_conditions`).
+
+    Raises
+    ------
+    ValueError
+        An unknown parameter, or a gain, width or mass that is not > 0.
+
+    Examples
+    --------
+    >>> from ppfctl.loop.builtins import ppfh2_spec
+    >>> ppfh2_spec().funnels
+    ('xi1', 'xi2')
+    """
+    h2 = _family("ppfh2")
+    values = h2.ppfh2_parameters()
+    for k, v in (parameters or {}).items():
+        key = k[len("controller."):] if k.startswith("controller.") else k
+        if key not in values:
+            raise ValueError(f"parameter {k!r} is invalid: must be one of "
+                             + ", ".join(h2.PARAMETERS))
+        values[key] = float(v)
+    h2.check_parameters(values)
+    return ControllerSpec(name, h2.OUTPUTS, h2.MEASUREMENTS, output=h2.ppfh2_output,
+                          parameters=values, funnels=("xi1", "xi2"),
+                          verifications=("ppfh2",))
+
+
 for _spec in (
         ControllerSpec("passive", PASSIVE_OUTPUTS, kernel="zero",
                        block=lambda s: _family("passive").passive_block(),
@@ -128,3 +183,6 @@ BASELINES: dict = {spec.name: register_controller(spec) for spec in (
     _lqr_spec("lqr", cancel=False),
     _lqr_spec("lqr-cancel", cancel=True),
 )}
+
+
+register_factory("ppf-h2", ppfh2_spec)
