@@ -29,7 +29,8 @@ def add_parser(sub) -> argparse.ArgumentParser:
     f.add_argument("--controllers", default=",".join(DEFAULT_CONTROLLERS), metavar="LIST",
                    help="comma-separated NAME[@PRESET]: a registered controller or "
                    "module:attr, @PRESET a parameter set as --params takes it (paper, tuned "
-                   "or a params.json), e.g. proposed@tuned; passive is always run "
+                   "or a params.json) or a shipped set of that controller (ppf-h2@ppfh2), "
+                   "e.g. proposed@tuned; passive is always run "
                    "(default %(default)s)")
     f.add_argument("--front-points", type=int, metavar="N",
                    help="LQR tyre-load weights of the frontier's sweep (default 25)")

@@ -7,7 +7,7 @@ import os
 
 from .scenario import paper_scenario
 
-__all__ = ["PRESETS", "preset", "load_params"]
+__all__ = ["PRESETS", "CONTROLLER_PRESETS", "preset", "controller_preset", "load_params"]
 
 
 # --------------------------------------------------------------------------
@@ -22,6 +22,11 @@ __all__ = ["PRESETS", "preset", "load_params"]
 PRESETS = {"paper": None, "tuned": "data/tuned_random.json",
            "tuned95": "data/tuned95_random.json",
            "tuned-bumpsine": "data/tuned_bumpsine.json"}
+
+#: Shipped parameter sets of a registered controller other than the paper's:
+#: each file names its ``controller``, its kernel ``parameters`` and the
+#: scenario ``overrides`` it was designed with (:func:`controller_preset`).
+CONTROLLER_PRESETS = {"ppfh2": "data/ppfh2_random.json"}
 
 
 def _params_record(text: str, source: str) -> dict:
@@ -81,6 +86,29 @@ def preset(name: str = "tuned") -> dict:
 
     text = resources.files("ppfctl").joinpath(PRESETS[name]).read_text()
     return _params_record(text, name)
+
+
+def controller_preset(name: str) -> tuple[str, dict]:
+    """``(controller, overrides)`` of a shipped set of :data:`CONTROLLER_PRESETS`.
+
+    The overrides are the controller's parameters as ``controller.<name>``
+    keys (checked by its spec when a run is made) and the scenario's own.
+
+    Examples
+    --------
+    >>> from ppfctl.params.presets import controller_preset
+    >>> controller, overrides = controller_preset("ppfh2")
+    >>> controller, overrides["reference.mu1"]
+    ('ppf-h2', 300.0)
+    """
+    if name not in CONTROLLER_PRESETS:
+        raise ValueError(f"preset = {name!r} is invalid: must be one of "
+                         + ", ".join(repr(p) for p in CONTROLLER_PRESETS))
+    from importlib import resources
+
+    record = json.loads(resources.files("ppfctl").joinpath(CONTROLLER_PRESETS[name]).read_text())
+    overrides = {f"controller.{k}": float(v) for k, v in record["parameters"].items()}
+    return record["controller"], overrides | dict(record.get("overrides", {}))
 
 
 def load_params(spec: str) -> dict:

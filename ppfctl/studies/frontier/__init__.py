@@ -40,10 +40,12 @@ Conventions
 __all__ = ["DEFAULT_CONTROLLERS", "DEFAULT_SPEEDS", "DEFAULT_SEEDS", "RMS_TYRE", "FRONT_FLAGS"]
 
 #: The comparison of a paper: passive, the classical baselines, the LQR family,
-#: the fuzzy adaptive comparators (without and with its funnel) and the proposed
-#: controller as printed and with the shipped ``tuned`` preset.
+#: the fuzzy adaptive comparators (without and with its funnel), the proposed
+#: controller as printed and with the shipped ``tuned`` and ``tuned95`` presets,
+#: and ``ppf-h2`` with its shipped set.
 DEFAULT_CONTROLLERS = ("passive", "skyhook", "groundhook", "hybrid", "lqr", "lqr-cancel",
-                       "fac", "fac-ppf", "proposed", "proposed@tuned")
+                       "fac", "fac-ppf", "proposed", "proposed@tuned", "proposed@tuned95",
+                       "ppf-h2@ppfh2")
 
 
 #: Speeds [km/h] of Table 3.

@@ -12,7 +12,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from ...loop.registry import controller_names, get_controller
-from ...params.presets import load_params
+from ...params.presets import CONTROLLER_PRESETS, controller_preset, load_params
 from ..sweep import RESULT_METRICS, run_one
 from . import DEFAULT_SEEDS, DEFAULT_SPEEDS
 
@@ -32,7 +32,9 @@ def parse_controller(text: str) -> tuple[str, str, dict]:
     text : str
         A registered name or ``module:attr`` (loaded and registered), then
         optionally ``@`` and a parameter set (``paper``, ``tuned`` or a
-        ``params.json``; :func:`ppfctl.params.presets.load_params`).
+        ``params.json``; :func:`ppfctl.params.presets.load_params`), or a
+        shipped set of that controller
+        (:data:`~ppfctl.params.presets.CONTROLLER_PRESETS`, e.g. ``ppf-h2@ppfh2``).
 
     Returns
     -------
@@ -70,6 +72,12 @@ def parse_controller(text: str) -> tuple[str, str, dict]:
     if at and not preset:
         raise ValueError(f"controller = {label!r} is invalid: '@' must be followed by a "
                          "parameter set (paper, tuned or a params.json)")
+    if at and preset in CONTROLLER_PRESETS:
+        owner, overrides = controller_preset(preset)
+        if owner != name:
+            raise ValueError(f"controller = {label!r} is invalid: preset {preset!r} is "
+                             f"{owner!r}'s")
+        return label, name, overrides
     try:
         overrides = load_params(preset) if at else {}
     except ValueError as exc:
