@@ -1,4 +1,6 @@
-"""``ppfctl tune``: the search of the proposed controller's gains and funnels.
+"""``ppfctl tune``: the search of the proposed controller's gains and funnels, or
+of another controller's named parameters (``--controller NAME --bound
+controller.c_sky=500:5000:log``).
 """
 from __future__ import annotations
 
@@ -7,7 +9,8 @@ import math
 import os
 import sys
 
-from .args import UsageError, _batch_args, _check_scheduler, _keyvalue, _positive_float, _seed
+from .args import (UsageError, _batch_args, _check_scheduler, _controller_arg, _keyvalue,
+                   _positive_float, _seed, controller_help)
 
 __all__ = ["add_parser", "run"]
 
@@ -16,7 +19,7 @@ def _problem_from(args):
     """The :class:`~ppfctl.studies.tune.objective.TuneProblem` of ``ppfctl tune``'s flags (checked)."""
     from ..studies.sweep import parse_range
     from ..studies.tune.objective import Limits, TuneProblem
-    from ..studies.tune.space import SearchSpace
+    from ..studies.tune.space import SCALES, ParameterSpace, SearchSpace
 
     roads = tuple(r.strip() for r in args.scenario.split(",") if r.strip())
     speeds = parse_range(args.speeds, "--speeds") if args.speeds else None
@@ -37,13 +40,25 @@ def _problem_from(args):
             fixed[key] = float(value)
         except ValueError:
             raise UsageError(f"--fix {key} = {value!r} is invalid: must be a number") from None
+    spec = args.controller
+    # the proposed controller's gains and funnels have their own quantities, all on log10
+    own = SearchSpace.fits(spec)
     bounds = {}
     for key, value in args.bound:
-        lo, sep, hi = value.partition(":")
+        parts = value.split(":")
         try:
-            bounds[key] = (float(lo), float(hi))
+            if len(parts) != (2 if own else len(parts)) or len(parts) not in (2, 3) or \
+                    (len(parts) == 3 and parts[2] not in SCALES):
+                raise ValueError
+            bounds[key] = (float(parts[0]), float(parts[1]), *parts[2:])
         except ValueError:
-            raise UsageError(f"--bound {key} = {value!r} is invalid: must be LO:HI") from None
+            rule = "LO:HI" if own else "LO:HI or LO:HI:SCALE, SCALE one of " + ", ".join(SCALES)
+            raise UsageError(f"--bound {key} = {value!r} is invalid: must be {rule}") from None
+    if not own and not bounds:
+        raise UsageError(f"--controller {spec.name} needs --bound controller.NAME=LO:HI[:log] "
+                         "for one or more of its parameters: "
+                         + (", ".join(f"controller.{k}" for k in spec.parameters)
+                            or "it has none"))
     for flag, v in (("--budget", args.budget), ("--popsize", args.popsize),
                     ("--verify-top", args.verify_top)):
         if v < 1:
@@ -53,9 +68,11 @@ def _problem_from(args):
     try:
         limits = Limits(tyre_load=args.tyre_limit, deflection=args.deflection_limit,
                         funnel=args.funnel_limit, force=force_limit)
+        space = SearchSpace(fixed=fixed, bounds=bounds) if own else \
+            ParameterSpace(bounds=bounds, fixed=fixed)
         return TuneProblem(scenarios=roads, speeds_kmh=speeds, seeds=seeds,
                            duration=args.duration, metric=args.metric, limits=limits,
-                           space=SearchSpace(fixed=fixed, bounds=bounds))
+                           space=space, controller=spec)
     except ValueError as exc:
         raise UsageError(_tune_flag(str(exc))) from None
 
@@ -78,7 +95,11 @@ def _tune_flag(msg: str) -> str:
 
 def add_parser(sub) -> argparse.ArgumentParser:
     """The ``tune`` subcommand's parser, added to `sub`."""
-    t = sub.add_parser("tune", help="search the proposed controller's gains and funnels")
+    t = sub.add_parser("tune", help="search the proposed controller's gains and funnels, or "
+                       "another controller's parameters")
+    t.add_argument("--controller", type=_controller_arg, default="proposed",
+                   metavar="NAME", help=controller_help() + "; tuned over its gains and "
+                   "funnels (the proposed controller) or over --bound on its parameters")
     t.add_argument("--scenario", default="random", metavar="ROADS",
                    help="road(s) tuned on together, comma-separated: random, bump, sine")
     t.add_argument("--speeds", metavar="LIST",
@@ -110,9 +131,11 @@ def add_parser(sub) -> argparse.ArgumentParser:
                    help="actuator force limit [N], or none (default 3000)")
     t.add_argument("--fix", type=_keyvalue, action="append", default=[],
                    metavar="NAME=VALUE", help="hold a searched quantity (K1..K3, w1..w3, "
-                   "r, l) at a value (repeatable)")
+                   "r, l; another controller's controller.NAME) at a value (repeatable)")
     t.add_argument("--bound", type=_keyvalue, action="append", default=[],
-                   metavar="NAME=LO:HI", help="other bounds of a searched quantity")
+                   metavar="NAME=LO:HI[:SCALE]", help="other bounds of a searched quantity "
+                   "of the proposed controller, or a searched parameter controller.NAME of "
+                   "another, SCALE linear (default) or log (repeatable)")
     t.add_argument("--verify-top", type=int, default=3, metavar="N",
                    help="best feasible candidates tried over the full horizon (default 3)")
     _batch_args(t)

@@ -5,13 +5,14 @@ Objective and constraints
 -------------------------
 The objective is the worst, over roads and speeds, of the seed-mean ratio of
 the candidate's RMS acceleration (or ISO 2631 :math:`a_w`) to the passive
-car's on the same road: a fraction of passive that weighs every speed alike.
-A candidate is feasible when Theorem 1's initial conditions hold
-(:func:`~ppfctl.analysis.verify.initial_conditions`), its loop linearised at rest is
+car's (:data:`REFERENCE`) on the same road: a fraction of passive that weighs
+every speed alike. A candidate is feasible when Theorem 1's initial
+conditions hold (:func:`~ppfctl.analysis.verify.initial_conditions`; for a
+controller whose spec lists the ``"theorem1"`` verification), its loop linearised at rest is
 stable (:func:`~ppfctl.analysis.verify.least_stable_mode`; checked before simulating,
 as a cheap filter), every run completes the horizon (no funnel breach), and
 over every run the tyre-load ratio of eq. (4), the deflection of eq. (5), the
-funnel ratio :math:`\\max|\\xi_i|/\\delta` and the force stay within
+funnel ratio :math:`\\max|\\xi_i|/\\delta` (0 without funnels) and the force stay within
 :class:`Limits`. An infeasible candidate scores :data:`PENALTY` plus its
 summed relative violations, so that the search is led back to feasibility.
 
@@ -32,13 +33,21 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
+from ...loop.registry import ControllerSpec, resolve_controller
 from ...params.scenario import SCENARIOS, Scenario, paper_scenario
 from ..records import drop_partial_line, json_default
 from ..sweep import run_batch
-from .space import SearchSpace, _fail, _readings, decode
+from .space import ParameterSpace, SearchSpace, _fail, as_space
 
 __all__ = ["PENALTY", "METRICS", "STEPS_PER_SECOND", "Limits", "STANDARD", "CONSTRAINTS",
-           "TuneProblem", "prescreen", "assess", "RunLog", "Candidate"]
+           "DEFAULT_CONTROLLER", "REFERENCE", "TuneProblem", "prescreen", "assess", "RunLog",
+           "Candidate"]
+
+#: The controller :class:`TuneProblem` tunes unless told otherwise.
+DEFAULT_CONTROLLER = "proposed"
+
+#: The controller every candidate's metric is a fraction of.
+REFERENCE = "passive"
 
 
 #: Score offset of an infeasible candidate (feasible scores are fractions of passive).
@@ -185,7 +194,7 @@ _DEFAULT_SPEEDS = {"random": (20.0, 40.0, 60.0, 100.0), "bump": (40.0,), "sine":
 
 @dataclass(frozen=True)
 class TuneProblem:
-    """What :func:`~ppfctl.studies.tune.search.tune` searches: roads, horizon, metric, limits and space.
+    """What :func:`~ppfctl.studies.tune.search.tune` searches: roads, horizon, metric, limits, space and controller.
 
     Parameters
     ----------
@@ -201,12 +210,27 @@ class TuneProblem:
     metric : {"rms_acc", "rms_acc_wk"}
         RMS sprung acceleration (eq. 57) or ISO 2631 weighted :math:`a_w`.
     limits : Limits
-    space : SearchSpace
+    space : SearchSpace, ParameterSpace or mapping
+        The proposed controller's gains and funnels (:class:`SearchSpace`,
+        the default), or bounds on the named parameters of `controller`'s
+        spec (:class:`ParameterSpace`, or a mapping ``name -> (low, high[,
+        scale])`` made into one).
+    controller : str or ControllerSpec
+        A registered name or a spec (default :data:`DEFAULT_CONTROLLER`).
 
     Raises
     ------
     ValueError
-        An unknown road or metric, or a bad speed, seed or horizon.
+        An unknown road, metric or controller, a bad speed, seed or horizon,
+        or a space that does not fit the controller (a parameter it does not
+        have, naming the ones it has).
+
+    Examples
+    --------
+    >>> from ppfctl.studies.tune.objective import TuneProblem
+    >>> p = TuneProblem(controller="skyhook", space={"c_sky": (500, 5000, "log")})
+    >>> p.controller_name, p.space.names
+    ('skyhook', ('controller.c_sky',))
     """
 
     scenarios: tuple = ("random",)
@@ -215,7 +239,8 @@ class TuneProblem:
     duration: float = 10.0
     metric: str = "rms_acc"
     limits: Limits = Limits()
-    space: SearchSpace = SearchSpace()
+    space: SearchSpace | ParameterSpace = SearchSpace()
+    controller: str | ControllerSpec = DEFAULT_CONTROLLER
 
     def __post_init__(self) -> None:
         names = (self.scenarios,) if isinstance(self.scenarios, str) else self.scenarios
@@ -245,7 +270,18 @@ class TuneProblem:
             _fail("duration", self.duration, "a finite number > 0")
         if self.metric not in METRICS:
             _fail("metric", self.metric, "one of " + ", ".join(METRICS))
-        _readings(self.base_scenarios())
+        object.__setattr__(self, "space", as_space(self.space))
+        self.space.check(self.spec, self.base_scenarios())
+
+    @property
+    def spec(self) -> ControllerSpec:
+        """The tuned controller's spec."""
+        return resolve_controller(self.controller)
+
+    @property
+    def controller_name(self) -> str:
+        """The tuned controller's registry name (its runs' ``controller``)."""
+        return self.spec.name
 
     def base_scenarios(self) -> list[Scenario]:
         """The paper's scenario of each road (their initial states matter to :func:`~ppfctl.studies.tune.space.decode`)."""
@@ -268,7 +304,7 @@ class TuneProblem:
 
     def to_dict(self) -> dict:
         """JSON-ready form (stored as ``DIR/tune.json``)."""
-        return {"scenarios": list(self.scenarios), "speeds_kmh": list(self.speeds_kmh),
+        return {"controller": self.controller_name, "scenarios": list(self.scenarios), "speeds_kmh": list(self.speeds_kmh),
                 "seeds": list(self.seeds), "duration": self.duration, "metric": self.metric,
                 "limits": {"tyre_load": self.limits.tyre_load,
                            "deflection": self.limits.deflection,
@@ -348,9 +384,10 @@ class Candidate:
     Attributes
     ----------
     values : dict
-        :data:`~ppfctl.studies.tune.space.SPACE` quantities.
+        The space's quantities (:data:`~ppfctl.studies.tune.space.SPACE`, or
+        the ``controller.<name>`` of a :class:`~ppfctl.studies.tune.space.ParameterSpace`).
     overrides : dict
-        Dotted controller overrides (:func:`~ppfctl.studies.tune.space.decode`).
+        Dotted controller overrides (the space's ``overrides``).
     objective : float
         Worst seed-mean fraction of passive if feasible, else
         :data:`PENALTY` + violation.
@@ -375,13 +412,16 @@ class Candidate:
     index: int = 0
 
 
-def prescreen(overrides: Mapping, scenarios: Sequence[Scenario]) -> str:
+def prescreen(overrides: Mapping, scenarios: Sequence[Scenario],
+              controller: str | ControllerSpec = DEFAULT_CONTROLLER) -> str:
     """Why a candidate need not be simulated, or "" if it must be.
 
     Theorem 1's initial conditions (:func:`~ppfctl.analysis.verify.initial_conditions`)
-    on every scenario, then the loop linearised at rest on the first
+    on every scenario when `controller`'s spec lists that verification, then
+    the loop linearised at rest on the first
     (:func:`~ppfctl.analysis.verify.least_stable_mode`): an unstable loop cannot keep
     its errors inside the funnels, and finding that out costs no simulation.
+    `overrides` may hold the spec's own parameters (``controller.c_sky``).
 
     Examples
     --------
@@ -394,12 +434,14 @@ def prescreen(overrides: Mapping, scenarios: Sequence[Scenario]) -> str:
     """
     from ...analysis.verify import initial_conditions, least_stable_mode
 
-    for scn in scenarios:
-        for row in initial_conditions(scn.with_overrides(overrides)):
-            if not row["holds"]:
-                return (f"Theorem 1's initial condition fails at step {row['step']} "
-                        f"({scn.name} road)")
-    ev, _ = least_stable_mode("proposed", scenarios[0].with_overrides(overrides))
+    spec, rest = resolve_controller(controller).split_overrides(overrides)
+    if "theorem1" in spec.verifications:
+        for scn in scenarios:
+            for row in initial_conditions(scn.with_overrides(rest)):
+                if not row["holds"]:
+                    return (f"Theorem 1's initial condition fails at step {row['step']} "
+                            f"({scn.name} road)")
+    ev, _ = least_stable_mode(spec, scenarios[0].with_overrides(rest))
     if ev.real >= 0:
         return (f"unstable at rest: eigenvalue {ev.real:+.3g} "
                 f"{'+' if ev.imag >= 0 else '-'} {abs(ev.imag):.3g}j 1/s "
@@ -483,22 +525,22 @@ class _Evaluator:
 
     def evaluate_values(self, points: Sequence[Mapping], duration: float,
                         record: bool = False) -> list[Candidate]:
-        """Candidates of :data:`~ppfctl.studies.tune.space.SPACE` values over `duration`, all runs in one batch.
+        """Candidates of the space's values over `duration`, all runs in one batch.
 
         `record`: count them among the search's candidates.
         """
         p = self.problem
         cases = p.cases()
-        passive = self.reference("passive", duration, cases)
+        passive = self.reference(REFERENCE, duration, cases)
         new, specs, cands = [], [], []
         for values in points:
-            ov = decode(values, self._bases)
+            ov = p.space.overrides(values, self._bases)
             key = (json.dumps(ov, sort_keys=True), duration)
             if key in self._seen:
                 cands.append(self._seen[key])
                 continue
             index = len(self.candidates) if record else -1
-            why = prescreen(ov, self._bases)
+            why = prescreen(ov, self._bases, p.spec)
             if why:
                 a = {"feasible": False, "completed": False, "worst": {}, "margin": {},
                      "violation": 1.0, "reason": why}
@@ -508,7 +550,7 @@ class _Evaluator:
             else:
                 c = Candidate(dict(values), ov, math.nan, False, {}, index=index)
                 new.append(c)
-                specs.extend(_spec("proposed", cs, duration, ov) for cs in cases)
+                specs.extend(_spec(p.controller_name, cs, duration, ov) for cs in cases)
             self._seen[key] = c
             if record:
                 self.candidates.append(c)

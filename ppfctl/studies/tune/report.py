@@ -1,5 +1,11 @@
 """The verification and comparison of the best candidate of ``ppfctl tune``, and
 the report files that record them.
+
+The comparison puts the tuned set beside the tuned controller's own set
+before tuning (keyed ``"paper"``: the printed set for the proposed
+controller, the spec's defaults for another), the reference the objective
+divides by (:data:`~ppfctl.studies.tune.objective.REFERENCE`) and the paper's
+comparator (:data:`COMPARED`).
 """
 from __future__ import annotations
 
@@ -9,9 +15,11 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from .objective import (CONSTRAINTS, Candidate, Limits, STANDARD, _Evaluator, _group, _spec,
-                        assess)
-from .space import SPACE
+from .objective import (CONSTRAINTS, REFERENCE, Candidate, Limits, STANDARD, _Evaluator,
+                        _group, _spec, assess)
+
+#: The paper's comparator, run beside every tuned set on the held-out roads.
+COMPARED = "fac"
 
 
 def _verification(ev: _Evaluator, overrides: Mapping, duration: float,
@@ -22,16 +30,17 @@ def _verification(ev: _Evaluator, overrides: Mapping, duration: float,
 
     out = []
     seed = ev.problem.seeds[0]
+    ctrl = ev.problem.controller_name
     seen = set()
     for road, speed, s in ev.problem.cases(speeds=speeds):
         if (road, speed) in seen:
             continue
         seen.add((road, speed))
-        spec = _spec("proposed", (road, speed, seed if road == "random" else 0), duration,
+        spec = _spec(ctrl, (road, speed, seed if road == "random" else 0), duration,
                      overrides) | {"kind": "verify"}
         rec = ev.log.get(spec)
         if rec is None:
-            r = simulate(road, "proposed", speed_kmh=speed, duration=duration,
+            r = simulate(road, ctrl, speed_kmh=speed, duration=duration,
                          seed=spec["seed"] if road == "random" else None,
                          overrides=dict(overrides), **spec["options"])
             rep = verify(r)
@@ -53,11 +62,12 @@ def _mean_std(v: Sequence[float]) -> tuple[float, float]:
 
 def _comparison(ev: _Evaluator, overrides: Mapping, duration: float,
                 holdout: Sequence[int], speeds: Sequence[float], aim: float) -> dict:
-    """Passive, paper, tuned and FAC on held-out roads: RMS, reductions, margins."""
+    """Passive, untuned, tuned and FAC on held-out roads: RMS, reductions, margins."""
     p = ev.problem
     cases = p.cases(holdout, speeds)
-    sets = {"passive": ("passive", {}), "paper": ("proposed", {}),
-            "tuned": ("proposed", overrides), "fac": ("fac", {})}
+    ctrl = p.controller_name
+    sets = {"passive": (REFERENCE, {}), "paper": (ctrl, {}), "tuned": (ctrl, overrides),
+            "fac": (COMPARED, {})}
     specs = [_spec(ctrl, c, duration, ov) for ctrl, ov in sets.values() for c in cases]
     rows = ev.rows(specs)
     n = len(cases)
@@ -75,7 +85,7 @@ def _comparison(ev: _Evaluator, overrides: Mapping, duration: float,
             vals = [by[name][i].get(m) for i in idx]
             row[name] = _mean_std(vals)[0]
             row[f"{name}_std"] = _mean_std(vals)[1]
-            if name != "passive":
+            if sets[name][0] != REFERENCE:
                 red = [math.nan if v is None else 1.0 - v / b for v, b in zip(vals, base)]
                 row[f"{name}_reduction"] = float(np.mean(red))
                 row[f"{name}_min_reduction"] = float(np.min(red))
@@ -102,6 +112,7 @@ def _comparison(ev: _Evaluator, overrides: Mapping, duration: float,
                 margins[k] = min(margins.get(k, math.inf), v)
         binding = min(margins, key=margins.get)
     return {"metric": m, "duration": duration, "holdout_seeds": list(holdout),
+            "controller": ctrl, "untuned": list(p.space.untuned),
             "aim_reduction": aim, "aim_met": met, "binding": binding,
             "limits": p.to_dict()["limits"], "rows": table}
 
@@ -114,12 +125,13 @@ def _fmt(v: Any, spec: str = ".4f") -> str:
 
 def _comparison_md(cmp: dict) -> str:
     m = cmp["metric"]
-    lines = [f"# Tuned controller against the paper's set, passive and FAC", "",
+    label, described = cmp["untuned"]
+    lines = [f"# Tuned controller against {described}, passive and FAC", "",
              f"{m} [m/s^2] over {cmp['duration']:g} s, mean over the held-out seeds "
              f"{cmp['holdout_seeds']} (not tuned on; the bump and sine roads are "
              "deterministic, so theirs is the tuning road). Reduction = mean over seeds "
              "of 1 - run / passive on the same road; min = the worst seed.", "",
-             "| road | speed [km/h] | passive | paper | tuned | FAC | paper red. | "
+             f"| road | speed [km/h] | passive | {label} | tuned | FAC | {label} red. | "
              "tuned red. (min) | FAC red. |",
              "|---|---|---|---|---|---|---|---|---|"]
     def cell(r, name, text):  # a run that stopped early counts its simulated part only
@@ -157,11 +169,12 @@ def _comparison_md(cmp: dict) -> str:
         ok = r["tuned_feasible_standard"]
         lines.append(f"| {r['road']} | {r['speed_kmh']:g} | " + " | ".join(cells) + " | "
                      + ("yes" if ok else f"no: {r['tuned_reason_standard']}") + " |")
-    lines += ["", "## Paper set and FAC on the same roads (the aim's limits)", ""]
+    lines += ["", f"## {label.capitalize()} set and FAC on the same roads (the aim's limits)",
+              ""]
     for r in cmp["rows"]:
-        for name in ("paper", "fac"):
+        for name, shown in (("paper", label), ("fac", "fac")):
             status = "keeps every limit" if r[f"{name}_feasible"] else r[f"{name}_reason"]
-            lines.append(f"- {name}, {r['road']} {r['speed_kmh']:g} km/h: {status}")
+            lines.append(f"- {shown}, {r['road']} {r['speed_kmh']:g} km/h: {status}")
     aim = 100 * cmp["aim_reduction"]
     lines += ["", "## Aim", ""]
     if cmp["aim_met"]:
@@ -216,13 +229,14 @@ def _verification_md(reports: Sequence[dict], limits: Limits, duration: float) -
 def _write_candidates(path: str, cands: Sequence[Candidate]) -> None:
     groups = sorted({g for c in cands for g in c.rms})
     worst = CONSTRAINTS
-    cols = (["index"] + [d.name for d in SPACE] + ["objective", "feasible", "reason"]
+    names = list(cands[0].values) if cands else []
+    cols = (["index"] + names + ["objective", "feasible", "reason"]
             + [f"rms {g}" for g in groups] + [f"worst {k}" for k in worst])
     with open(path, "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(cols)
         for c in cands:
-            w.writerow([c.index] + [f"{c.values[d.name]:.6g}" for d in SPACE]
+            w.writerow([c.index] + [f"{c.values[n]:.6g}" for n in names]
                        + [f"{c.objective:.6g}", c.feasible, c.assessment.get("reason", "")]
                        + [_fmt(c.rms.get(g), ".6g") for g in groups]
                        + [_fmt(c.assessment.get("worst", {}).get(k), ".6g") for k in worst])

@@ -1,8 +1,10 @@
-"""The search of the approximation-free controller's gains and funnels (``ppfctl tune``).
+"""The search of a controller's parameters (``ppfctl tune``).
 
 :func:`tune` minimises the RMS sprung acceleration of the proposed controller
-(eq. 13-18) over a set of roads with :func:`scipy.optimize.differential_evolution`
-and writes the best set as dotted overrides that ``--params`` accepts. The
+(eq. 13-18), or of any registered controller over bounds on its named
+parameters, over a set of roads with :func:`scipy.optimize.differential_evolution`
+and writes the best set as dotted overrides (for the proposed controller, a
+file that ``--params`` accepts). The
 quantities searched are those of :mod:`ppfctl.studies.tune.space`, each
 candidate is scored by :mod:`ppfctl.studies.tune.objective`, and the best is
 verified over the full horizon and compared on held-out roads
@@ -21,8 +23,10 @@ from typing import Any, Iterable, Sequence
 import numpy as np
 
 from ..records import json_default
+from ...loop.registry import (ControllerSpec, controller_names, get_controller,
+                              register_controller)
 from ...params.scenario import paper_scenario
-from .objective import Candidate, RunLog, TuneProblem, _Evaluator
+from .objective import DEFAULT_CONTROLLER, REFERENCE, Candidate, RunLog, TuneProblem, _Evaluator
 from .report import (_comparison, _comparison_md, _verification, _verification_md,
                      _write_candidates)
 from .space import _fail
@@ -75,6 +79,8 @@ def _check_out(out_dir: str, problem: TuneProblem) -> None:
     if os.path.exists(spec_path):
         with open(spec_path) as fh:
             old = json.load(fh)
+        # a folder written before the problem named its controller tuned the default
+        old.setdefault("controller", DEFAULT_CONTROLLER)
         new = json.loads(json.dumps(problem.to_dict()))
         if old != new:
             diff = sorted(k for k in set(old) | set(new) if old.get(k) != new.get(k))
@@ -117,8 +123,18 @@ def check_tune_args(problem: TuneProblem, out_dir: str | os.PathLike, *,
     if not (isinstance(verify_duration, (int, float)) and math.isfinite(verify_duration)
             and verify_duration > 0):
         _fail("verify_duration", verify_duration, "a finite number > 0")
+    _check_registered(problem.controller)
     _check_out(os.fspath(out_dir), problem)
     return holdout, float(verify_duration)
+
+
+def _check_registered(controller) -> None:
+    """Refuse a spec whose name the registry holds for another controller."""
+    if isinstance(controller, ControllerSpec) and \
+            controller.name in controller_names(include_internal=True) and \
+            get_controller(controller.name) != controller:
+        _fail("controller", controller.name, "a name not registered for another controller "
+              "(the runs find the tuned controller by name)")
 
 
 def _de_kwargs(seed: int) -> dict:
@@ -133,7 +149,7 @@ def _search(ev: _Evaluator, budget: int, seed: int, popsize: int) -> None:
     from scipy.optimize import differential_evolution
     from scipy.stats import qmc
 
-    bounds = ev.problem.space.log_bounds()
+    bounds = ev.problem.space.box()
     d = len(bounds)
     pop = max(5, min(budget, popsize * d))
     lo = np.array([b[0] for b in bounds])
@@ -177,12 +193,14 @@ def tune(problem: TuneProblem, out_dir: str | os.PathLike, *, budget: int = 200,
          compare_speeds: Sequence[float] | None = None, aim: float = 0.8,
          workers: int | None = None, scheduler: Any = None, progress: bool = True,
          command: str | None = None) -> TuneResult:
-    """Search the proposed controller's gains and funnels; verify, compare and write the best.
+    """Search a controller's parameters; verify, compare and write the best.
 
     Parameters
     ----------
     problem : TuneProblem
-        Roads, search horizon, metric, limits and search space.
+        Roads, search horizon, metric, limits, search space and controller (a
+        :class:`~ppfctl.loop.registry.ControllerSpec` not registered yet is
+        registered, so that worker processes find it by name).
     out_dir : path-like
         Results folder (created). Holds ``tune.json`` (the problem; a folder
         of another problem is refused), ``runs.jsonl`` (the resumable log),
@@ -255,6 +273,8 @@ def tune(problem: TuneProblem, out_dir: str | os.PathLike, *, budget: int = 200,
     compare_speeds = problem.speeds_kmh if compare_speeds is None else \
         TuneProblem(speeds_kmh=compare_speeds).speeds_kmh
 
+    if isinstance(problem.controller, ControllerSpec):
+        register_controller(problem.controller, replace=True)
     os.makedirs(out_dir, exist_ok=True)
     with open(os.path.join(out_dir, "tune.json"), "w") as fh:
         json.dump(problem.to_dict(), fh, indent=2)
@@ -264,7 +284,7 @@ def tune(problem: TuneProblem, out_dir: str | os.PathLike, *, budget: int = 200,
         from tqdm import tqdm
         bar = tqdm(total=budget * len(problem.cases()), desc="tune", unit="run")
     ev = _Evaluator(problem, log, workers, scheduler, bar)
-    _warm_up()
+    _warm_up(problem.controller_name)
     try:
         _search(ev, budget, seed, popsize)
     finally:
@@ -281,7 +301,8 @@ def tune(problem: TuneProblem, out_dir: str | os.PathLike, *, budget: int = 200,
     files = {n: os.path.join(out_dir, n) for n in (
         "params.json", "verification.md", "verification.json", "comparison.md",
         "comparison.json", "candidates.csv", "tradeoff.png", "runs.jsonl", "tune.json")}
-    record = {"name": "tuned", "scenario": ",".join(problem.scenarios), "command": command,
+    record = {"name": "tuned", "controller": problem.controller_name,
+              "scenario": ",".join(problem.scenarios), "command": command,
               "overrides": best.overrides, "values": best.values,
               "objective_search": best.objective, "ratios_search": best.ratios,
               "full_horizon": {"duration": verify_duration, "feasible": best_full.feasible,
@@ -311,8 +332,10 @@ def tune(problem: TuneProblem, out_dir: str | os.PathLike, *, budget: int = 200,
                       time.perf_counter() - t0, files)
 
 
-def _warm_up() -> None:
-    """Load the compiled engine in this process, so forked workers inherit it."""
+def _warm_up(controller: str) -> None:
+    """Load the compiled engine and the tuned controller's kernels in this process,
+    so forked workers inherit them."""
     from ...simulation.simulate import simulate
 
-    simulate("random", "proposed", duration=1e-3)
+    for name in dict.fromkeys((REFERENCE, controller)):
+        simulate("random", name, duration=1e-3)

@@ -1,5 +1,6 @@
-"""The search space of ``ppfctl tune``: the quantities that act on the loop, and
-their decoding into the proposed controller's parameters.
+"""The search spaces of ``ppfctl tune``: the quantities that act on the proposed
+controller's loop and their decoding into its parameters (:class:`SearchSpace`),
+or a user's bounds on any controller's named parameters (:class:`ParameterSpace`).
 
 Parametrisation
 ---------------
@@ -25,6 +26,14 @@ The search therefore works in the quantities that act on the loop
   wider start, :math:`\\rho_{i0}` is raised to :math:`|e_i(0)|/\\xi_0` with
   :data:`XI0` = 0.5, step by step (:math:`e_{i+1}(0)` depends on
   :math:`\\rho_{i0}`), so every candidate satisfies it by construction.
+
+Any other controller
+--------------------
+:class:`ParameterSpace` searches the named parameters of a controller's
+:class:`~ppfctl.loop.registry.ControllerSpec` (``controller.c_sky`` of the
+skyhook, ``controller.q_tyre`` of the LQR family, a user's kernel
+parameters) between a user's bounds, each on a linear or log10 scale; a
+candidate's values are its overrides.
 """
 from __future__ import annotations
 
@@ -34,10 +43,12 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
+from ...loop.registry import ControllerSpec
 from ...params.model import ControllerParams
 from ...params.scenario import Scenario
 
-__all__ = ["Dimension", "SPACE", "XI0", "SearchSpace", "decode", "encode"]
+__all__ = ["Dimension", "SPACE", "XI0", "SCALES", "SearchSpace", "ParameterSpace",
+           "as_space", "decode", "encode"]
 
 
 @dataclass(frozen=True)
@@ -145,11 +156,191 @@ class SearchSpace:
         """The point of `values` (inverse of :meth:`values`)."""
         return np.array([math.log10(values[n]) for n in self.names])
 
+    #: Label and description of the set the tuned one is compared with (the
+    #: printed set of the scenario's :class:`~ppfctl.params.model.ControllerParams`).
+    untuned = ("paper", "the paper's set")
+
+    def box(self) -> list[tuple[float, float]]:
+        """Differential evolution's box (:meth:`log_bounds`)."""
+        return self.log_bounds()
+
+    def overrides(self, values: Mapping[str, float], scenarios: Sequence[Scenario]) -> dict:
+        """The overrides of a candidate (:func:`decode`)."""
+        return decode(values, scenarios)
+
+    @staticmethod
+    def fits(spec: ControllerSpec) -> bool:
+        """Whether these quantities describe `spec`'s parameters (see :meth:`check`)."""
+        return "theorem1" in spec.verifications
+
+    def check(self, spec: ControllerSpec, scenarios: Sequence[Scenario]) -> None:
+        """Refuse a controller these quantities do not describe.
+
+        They decode into :class:`~ppfctl.params.model.ControllerParams`, the
+        gains and funnels of a controller Theorem 1 covers (``"theorem1"`` in
+        its ``verifications``); the scenarios must share the readings that
+        decoding depends on.
+        """
+        if not self.fits(spec):
+            _fail("controller", spec.name, "a controller of Theorem 1's gains and funnels "
+                  "to search K1..K3, w1..w3, r, l; give a ParameterSpace of its "
+                  "parameters (" + (", ".join(f"controller.{k}" for k in spec.parameters)
+                                    or "it has none") + ")")
+        _readings(scenarios)
+
     def to_dict(self) -> dict:
         """JSON-ready form."""
         return {"fixed": dict(self.fixed),
                 "bounds": {n: list(self.bounds.get(n, (_DIMS[n].low, _DIMS[n].high)))
                            for n in self.names}}
+
+
+#: Scales of a :class:`ParameterSpace` dimension (searched on the value or its log10).
+SCALES = ("linear", "log")
+
+_PREFIX = "controller."
+
+
+def _key(name: Any) -> str:
+    """``controller.<name>`` of a parameter named with or without the prefix."""
+    name = str(name)
+    return name if name.startswith(_PREFIX) else _PREFIX + name
+
+
+@dataclass(frozen=True)
+class ParameterSpace:
+    """A search over named parameters of a controller's spec.
+
+    Parameters
+    ----------
+    bounds : mapping of str to (low, high) or (low, high, scale)
+        Searched parameters, keys ``controller.<name>`` (the prefix may be
+        left out) of the controller's
+        :attr:`~ppfctl.loop.registry.ControllerSpec.parameters`; `scale` is
+        ``"linear"`` (default) or ``"log"`` (searched on log10, needs low > 0).
+    fixed : mapping of str to float
+        Parameters held at a value other than the spec's default.
+
+    Raises
+    ------
+    ValueError
+        A bound that is not finite with low < high, an unknown scale, a log
+        scale with low <= 0, a parameter both fixed and searched, or no bound.
+        The names are checked against a spec by :meth:`check`.
+
+    Examples
+    --------
+    >>> from ppfctl.loop.registry import get_controller
+    >>> from ppfctl.studies.tune.space import ParameterSpace
+    >>> s = ParameterSpace({"c_sky": (500.0, 5000.0, "log")})
+    >>> s.names
+    ('controller.c_sky',)
+    >>> s.values([3.0])
+    {'controller.c_sky': 1000.0}
+    >>> s.check(get_controller("skyhook"), [])
+    >>> ParameterSpace({"c_gnd": (0.0, 1.0)}).check(get_controller("skyhook"), [])
+    Traceback (most recent call last):
+    ...
+    ValueError: bound = 'controller.c_gnd' is invalid: must be a parameter of controller 'skyhook': controller.c_sky
+    """
+
+    bounds: Mapping[str, tuple]
+    fixed: Mapping[str, float] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        bounds = {}
+        for k, v in dict(self.bounds).items():
+            key = _key(k)
+            v = tuple(v) if isinstance(v, (tuple, list)) else (v,)
+            if len(v) not in (2, 3):
+                _fail(f"bound {key}", v, "(low, high) or (low, high, scale)")
+            scale = v[2] if len(v) == 3 else "linear"
+            if scale not in SCALES:
+                _fail(f"bound {key} scale", scale, "one of " + ", ".join(SCALES))
+            try:
+                lo, hi = float(v[0]), float(v[1])
+            except (TypeError, ValueError):
+                _fail(f"bound {key}", v, "two numbers low, high")
+            if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+                _fail(f"bound {key}", (lo, hi), "finite with low < high")
+            if scale == "log" and lo <= 0:
+                _fail(f"bound {key}", (lo, hi), "> 0 on a log scale")
+            bounds[key] = (lo, hi, scale)
+        fixed = {}
+        for k, v in dict(self.fixed).items():
+            key = _key(k)
+            if key in bounds:
+                _fail(f"fix {key}", v, "left out: the parameter is searched")
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+                _fail(f"fix {key}", v, "a finite number")
+            fixed[key] = float(v)
+        if not bounds:
+            _fail("bound", {}, "at least one searched parameter")
+        object.__setattr__(self, "bounds", bounds)
+        object.__setattr__(self, "fixed", dict(sorted(fixed.items())))
+
+    #: Label and description of the set the tuned one is compared with.
+    untuned = ("default", "its default set")
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """Searched parameters (``controller.<name>``), in the order given."""
+        return tuple(self.bounds)
+
+    def box(self) -> list[tuple[float, float]]:
+        """Differential evolution's box: the bounds, log10 of those on a log scale."""
+        return [(math.log10(lo), math.log10(hi)) if s == "log" else (lo, hi)
+                for lo, hi, s in self.bounds.values()]
+
+    def values(self, x: Sequence[float]) -> dict:
+        """Fixed and searched parameters by key from a point `x` of :meth:`box`."""
+        if len(x) != len(self.names):
+            _fail("x", list(x), f"{len(self.names)} numbers ({', '.join(self.names)})")
+        out = dict(self.fixed)
+        for (k, (_, _, s)), v in zip(self.bounds.items(), x):
+            out[k] = float(10.0 ** float(v)) if s == "log" else float(v)
+        return out
+
+    def x_of(self, values: Mapping[str, float]) -> np.ndarray:
+        """The point of `values` (inverse of :meth:`values`)."""
+        return np.array([math.log10(values[k]) if s == "log" else float(values[k])
+                         for k, (_, _, s) in self.bounds.items()])
+
+    def overrides(self, values: Mapping[str, float], scenarios: Sequence[Scenario]) -> dict:
+        """The overrides of a candidate: its values."""
+        return dict(values)
+
+    def check(self, spec: ControllerSpec, scenarios: Sequence[Scenario]) -> None:
+        """Refuse a name that is not one of `spec`'s parameters, or a bound its rules refuse.
+
+        Each end of each bound and each fixed value is made into a copy of
+        the spec (:meth:`~ppfctl.loop.registry.ControllerSpec.with_parameters`),
+        so the spec's own check names a value its law cannot take.
+        """
+        valid = ", ".join(_PREFIX + k for k in spec.parameters) or "it has none"
+        for what, keys in (("bound", self.bounds), ("fix", self.fixed)):
+            for k in keys:
+                if k[len(_PREFIX):] not in spec.parameters:
+                    _fail(what, k, f"a parameter of controller {spec.name!r}: {valid}")
+        for k, (lo, hi, _) in self.bounds.items():
+            for v in (lo, hi):
+                spec.with_parameters(self.fixed | {k: v})
+
+    def to_dict(self) -> dict:
+        """JSON-ready form."""
+        return {"fixed": dict(self.fixed),
+                "bounds": {k: list(v) for k, v in self.bounds.items()}}
+
+
+def as_space(space: Any) -> "SearchSpace | ParameterSpace":
+    """A search space from a :class:`SearchSpace`, a :class:`ParameterSpace` or
+    a mapping of bounds (``{"controller.c_sky": (500, 5000, "log")}``)."""
+    if isinstance(space, (SearchSpace, ParameterSpace)):
+        return space
+    if isinstance(space, Mapping):
+        return ParameterSpace(bounds=space)
+    _fail("space", space, "a SearchSpace, a ParameterSpace or a mapping of bounds "
+          "name -> (low, high[, scale])")
 
 
 def _slope(c: ControllerParams) -> float:
