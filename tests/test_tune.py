@@ -11,6 +11,7 @@ import sys
 
 import numpy as np
 import pytest
+from numpy.testing import assert_allclose
 
 from ppfctl.cli.app import main
 from ppfctl.params.presets import load_params, preset
@@ -465,3 +466,128 @@ def test_docstring_examples(module, names):
     assert names <= with_examples
     result = doctest.testmod(mod, optionflags=doctest.ELLIPSIS)
     assert result.attempted > 0 and result.failed == 0
+
+
+# --------------------------------------------------------------------------
+# another controller's parameters
+# --------------------------------------------------------------------------
+TUNE_FILES = ("params.json", "verification.md", "verification.json", "comparison.md",
+              "comparison.json", "candidates.csv", "tradeoff.png", "runs.jsonl", "tune.json")
+
+
+def _sky_output(t, x, u, p):
+    """A user's skyhook, u = -c x2 (module level: numba compiles it)."""
+    return (-p[0] * u[0],)
+
+
+def test_tune_skyhook_c_sky_on_the_command_line(tmp_path, capsys):
+    """Skyhook's c_sky over a tiny budget: a feasible point, and every file proposed's gets."""
+    out = tmp_path / "sky"
+    argv = ["tune", "--controller", "skyhook", "--bound", "controller.c_sky=500:5000:log",
+            "--speeds", "100", "--seeds", "0", "--holdout", "5", "--duration", "0.4",
+            "--verify-duration", "0.4", "--budget", "6", "--popsize", "3", "--workers", "1",
+            "--no-progress", "--out", str(out)]
+    code, stdout, err = _run(capsys, argv)
+    assert code == 0, err
+    assert sorted(os.listdir(out)) == sorted(TUNE_FILES)
+    for name in TUNE_FILES:
+        assert (out / name).stat().st_size > 0, name
+    record = json.loads((out / "params.json").read_text())
+    assert record["verified"] and record["controller"] == "skyhook"
+    assert record["problem"]["space"]["bounds"] == {"controller.c_sky": [500.0, 5000.0, "log"]}
+    c_sky = record["overrides"]["controller.c_sky"]
+    assert set(record["overrides"]) == {"controller.c_sky"} and 500.0 <= c_sky <= 5000.0
+    header = (out / "candidates.csv").read_text().split("\n")[0].split(",")
+    assert header[:2] == ["index", "controller.c_sky"]
+    cmp = json.loads((out / "comparison.json").read_text())
+    assert cmp["controller"] == "skyhook" and cmp["untuned"][0] == "default"
+    assert "| passive | default | tuned | FAC |" in stdout
+    # the comparison's tuned row is skyhook with the best c_sky on the held-out road
+    row = run_one({"run_id": 0, "controller": "skyhook", "scenario": "random",
+                   "speed_kmh": 100.0, "seed": 5, "params": {"controller.c_sky": c_sky},
+                   "duration": 0.4, "disturbance": False, "output_dt": 1e-3})
+    assert_allclose(cmp["rows"][0]["tuned"], row["rms_acc"], rtol=1e-9)
+
+
+def test_tune_a_users_spec_in_python(tmp_path):
+    """A ControllerSpec passed in Python, over a mapping of bounds on a linear scale."""
+    from ppfctl.loop.registry import ControllerSpec, controller_names
+
+    spec = ControllerSpec("test-tune-sky", ("u",), ("x2",), output=_sky_output,
+                          parameters={"c": 1000.0})
+    problem = TuneProblem(speeds_kmh=(100.0,), seeds=(0,), duration=0.4, controller=spec,
+                          space={"c": (200.0, 3000.0)})
+    res = tune(problem, tmp_path, **(TINY_RUN | {"budget": 5}))
+    assert "test-tune-sky" in controller_names()
+    feasible = [c for c in res.candidates if c.feasible]
+    assert res.verified and feasible
+    assert res.best.objective == min(c.objective for c in feasible)
+    assert all(200.0 <= c.values["controller.c"] <= 3000.0 for c in res.candidates)
+    assert res.best.overrides == res.best.values
+
+
+@pytest.mark.parametrize("kw, message", [
+    ({"controller": "skyhook"}, "controller = 'skyhook' is invalid: must be a controller of "
+     "Theorem 1's gains and funnels to search K1..K3, w1..w3, r, l; give a ParameterSpace of "
+     "its parameters (controller.c_sky)"),
+    ({"controller": "hybrid", "space": {"c_sky": (0, 1), "beta": (0, 1)}},
+     "bound = 'controller.beta' is invalid: must be a parameter of controller 'hybrid': "
+     "controller.c_sky, controller.c_gnd, controller.alpha"),
+    ({"controller": "hybrid", "space": {"alpha": (0.0, 2.0)}},
+     "controller.alpha = 2.0 is invalid: must be within [0, 1]"),
+    ({"controller": "lqr", "space": {"q_tyre": (0.0, 1.0, "log")}},
+     "bound controller.q_tyre = (0.0, 1.0) is invalid: must be > 0 on a log scale"),
+    ({"controller": "lqr", "space": {"q_tyre": (1.0, 0.1)}},
+     "bound controller.q_tyre = (1.0, 0.1) is invalid: must be finite with low < high"),
+    ({"controller": "lqr", "space": {"q_tyre": (0.1, 1.0, "cubic")}},
+     "bound controller.q_tyre scale = 'cubic' is invalid: must be one of linear, log"),
+    ({"controller": "fac", "space": {"x": (0.1, 1.0)}},
+     "bound = 'controller.x' is invalid: must be a parameter of controller 'fac': it has none"),
+    ({"space": {"c_sky": (1, 2)}}, "bound = 'controller.c_sky' is invalid: must be a "
+     "parameter of controller 'proposed': it has none"),
+    ({"controller": "sky", "space": {"c": (1, 2)}}, "controller = 'sky' is invalid: must be "
+     "one of 'passive', 'proposed'"),
+])
+def test_parameter_space_errors(kw, message):
+    with pytest.raises(ValueError, match=re.escape(message)):
+        TuneProblem(**kw)
+
+
+def test_parameter_space_round_trip():
+    from ppfctl.studies.tune.space import ParameterSpace
+
+    s = ParameterSpace({"controller.q_tyre": (1e-3, 10.0, "log"), "q_defl": (0.0, 1.0)},
+                       fixed={"r_force": 0.2})
+    assert s.names == ("controller.q_tyre", "controller.q_defl")
+    assert_allclose(s.box(), [(-3.0, 1.0), (0.0, 1.0)])
+    v = s.values([-1.0, 0.25])
+    assert v == {"controller.r_force": 0.2, "controller.q_tyre": pytest.approx(0.1),
+                 "controller.q_defl": 0.25}
+    assert_allclose(s.x_of(v), [-1.0, 0.25])
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--bound", "controller.c_gnd=1:2"], "--bound = 'controller.c_gnd' is invalid: must be "
+     "a parameter of controller 'skyhook': controller.c_sky"),
+    (["--bound", "controller.c_sky=5000:500"], "--bound controller.c_sky = (5000.0, 500.0) "
+     "is invalid: must be finite with low < high"),
+    (["--bound", "controller.c_sky=0:5000:log"], "--bound controller.c_sky = (0.0, 5000.0) "
+     "is invalid: must be > 0 on a log scale"),
+    (["--bound", "controller.c_sky=1:2:cubic"], "--bound controller.c_sky = '1:2:cubic' is "
+     "invalid: must be LO:HI or LO:HI:SCALE, SCALE one of linear, log"),
+    (["--bound", "controller.c_sky=-10:10"], "controller.c_sky = -10.0 is invalid: must be "
+     "a finite number >= 0"),
+    ([], "--controller skyhook needs --bound controller.NAME=LO:HI[:log] for one or more of "
+     "its parameters: controller.c_sky"),
+    (["--fix", "controller.c_gnd=3", "--bound", "controller.c_sky=1:2"],
+     "--fix = 'controller.c_gnd' is invalid: must be a parameter of controller 'skyhook'"),
+])
+def test_tune_another_controller_bad_input(tmp_path, capsys, argv, message):
+    """Exit 2 and one line naming the bad name or bound (and the valid names); nothing written."""
+    out = tmp_path / "out"
+    code, _, err = _run(capsys, ["tune", "--controller", "skyhook", *argv, "--out", str(out)])
+    assert code == 2
+    lines = err.rstrip("\n").split("\n")
+    assert len(lines) == 1 and lines[0].startswith("ppfctl: error: "), err
+    assert message in lines[0], lines[0]
+    assert not out.exists()

@@ -80,7 +80,7 @@ def plot_runs(results: Sequence, labels: Sequence[str], path: str | os.PathLike 
 
 def plot_mass_sweep(rows: Sequence[dict], path: str | os.PathLike | None = None,
                     controllers: Sequence[str] = ("passive", "fac", "proposed"), *,
-                    ax=None) -> Figure:
+                    reference: str = "passive", ax=None) -> Figure:
     """Fig. 6: RMS acceleration vs sprung mass, and each controller's rate to passive.
 
     Parameters
@@ -92,6 +92,8 @@ def plot_mass_sweep(rows: Sequence[dict], path: str | os.PathLike | None = None,
         PNG file to write.
     controllers : sequence of str
         Columns to draw; an incomplete run is drawn hollow.
+    reference : str
+        The column the rates divide by (drawn in the RMS panel only).
     ax : pair of matplotlib Axes, optional
         RMS and rate panels; default a new figure.
 
@@ -109,8 +111,8 @@ def plot_mass_sweep(rows: Sequence[dict], path: str | os.PathLike | None = None,
         line, = ax1.plot(m, v, "-", lw=0.8, label=c)
         ax1.plot(m[done], v[done], "o", color=line.get_color(), ms=4)
         ax1.plot(m[~done], v[~done], "o", mfc="none", color=line.get_color(), ms=5)
-        if c != "passive":
-            p = np.array([r["passive"] for r in rows], dtype=float)
+        if c != reference:
+            p = np.array([r[reference] for r in rows], dtype=float)
             ax2.plot(m, v / p, "o-", lw=0.8, ms=4, color=line.get_color(), label=f"{c} rate")
     ax1.set_xlabel("sprung mass $m_s$ [kg]")
     ax1.set_ylabel("RMS acceleration [m/s$^2$]")

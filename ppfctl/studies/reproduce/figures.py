@@ -7,7 +7,9 @@ import functools
 import os
 from typing import Any, Callable, Iterable
 
+from ...loop.registry import get_controller
 from ...params.presets import preset
+from . import FAC, PASSIVE, PROPOSED
 from .runs import RunCache
 from .tables import _run_record
 
@@ -19,7 +21,7 @@ __all__ = ["mass_sweep", "ROAD_FIGURE_CASES"]
 # --------------------------------------------------------------------------
 #: Sprung masses of Fig. 6 [kg] (controllers keep the nominal 240 kg).
 FIG6_MASSES = tuple(range(210, 271, 10))
-_CONTROLLERS3 = ("passive", "fac", "proposed")
+_CONTROLLERS3 = (PASSIVE, FAC, PROPOSED)
 
 
 def mass_sweep(runs: RunCache, masses: Iterable[float] = FIG6_MASSES,
@@ -93,9 +95,10 @@ def _figures(target: str, runs: RunCache, printed: RunCache, out_dir: str, seed:
             res.append(cache.get(road, ctrl, overrides=ov, signals=signals))
         data = [{"case": lab, "controller": ctrl, "rms_acc": r.metrics["rms_acc"]}
                 | _run_record(r) for (lab, ctrl, _), r in zip(cases, res)]
-        # each proposed set's own step-1 funnel (they differ), where it ran
+        # each set's own step-1 funnel (they differ), where it ran: that of the
+        # controllers whose first funnel is the scenario's ppf1 (the built-ins' xi1)
         funnels = [i for i, ((_, ctrl, _), r) in enumerate(zip(cases, res))
-                   if ctrl == "proposed" and r.n_samples]
+                   if "xi1" in get_controller(ctrl).funnels and r.n_samples]
         draw = functools.partial(plotting.plot_tracking, res, [lab for lab, _, _ in cases],
                                  path, title=f"Fig. {target[-1]}: {road} road",
                                  funnels=funnels)

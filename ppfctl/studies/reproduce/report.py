@@ -12,7 +12,7 @@ from typing import Any, Callable, Iterable, Mapping
 
 import numpy as np
 
-from . import TARGETS
+from . import FAC, PASSIVE, PROPOSED, TARGETS
 from ...simulation.simulate import warm_up
 from ..records import json_default
 from ..sweep import run_batch
@@ -149,7 +149,7 @@ def _build(targets: list[str], runs: RunCache, printed: RunCache, seeds: int, ou
         elif t == "readings":
             results["readings"] = readings_table(runs=printed)
             results["gain_sweep"] = gain_sweep(progress=runs.tick)
-        elif t == "fac":
+        elif t == FAC:  # the FAC's own section, a target named after it
             results["fac_tuning"] = fac_tuning(
                 runs=runs, duration=min(duration or math.inf, _FAC_TUNE["duration"]))
             results["fac_sensitivity"] = fac_sensitivity(runs)
@@ -165,11 +165,11 @@ def conclusion(results: Mapping[str, Any]) -> list[str]:
     out = []
     t3 = results.get("table3")
     if t3:
-        p = [r for r in t3 if r["controller"] == "passive"]
+        p = [r for r in t3 if r["controller"] == PASSIVE]
         out.append("Passive Table 3: " + ", ".join(
             f"{r['ours']:.4g} vs {r['paper']:.4g} ({r['delta_pct']:+.2f} %)" for r in p)
             + f"; {sum(r['status'] == 'match' for r in p)} of {len(p)} rows match.")
-        pr = [r for r in t3 if r["controller"] == "proposed"]
+        pr = [r for r in t3 if r["controller"] == PROPOSED]
         breaches = [f"{r['breach_signal']} at {r['breach_time']:.3g} s ({r['speed_kmh']} km/h)"
                     for r in pr if r["breach_signal"]]
         if breaches:
@@ -178,7 +178,7 @@ def conclusion(results: Mapping[str, Any]) -> list[str]:
                        "is " + ", ".join(f"{r['ours']:.3g}" for r in pr)
                        + " m/s² against the paper's " + ", ".join(f"{r['paper']:.3g}" for r in pr)
                        + ".")
-        fac = [r for r in t3 if r["controller"] == "fac"]
+        fac = [r for r in t3 if r["controller"] == FAC]
         red = [100 * (1 - f["ours"] / q["ours"]) for f, q in zip(fac, p)]
         red_paper = [100 * (1 - f["paper"] / q["paper"]) for f, q in zip(fac, p)]
         out.append("The FAC (standard FLS, tuned on another seed) reduces the passive RMS by "
@@ -215,7 +215,7 @@ def conclusion(results: Mapping[str, Any]) -> list[str]:
 
 def _road_outcomes(rows: list[dict]) -> str:
     """What each case of a Fig. 7-8 row list did, against the passive car."""
-    passive = next((r for r in rows if r["controller"] == "passive"), None)
+    passive = next((r for r in rows if r["controller"] == PASSIVE), None)
     parts = []
     for r in rows:
         if r is passive:

@@ -12,6 +12,7 @@ import numpy as np
 
 from ...analysis.metrics import METRIC_NAMES
 from ...loop.registry import get_controller
+from ...params.scenario import paper_scenario
 from ...simulation.result import SimulationResult, TIMING_FIELDS
 from ...simulation.simulate import simulate
 from ..sweep import run_batch
@@ -72,8 +73,9 @@ class _Placeholder:
     time = np.zeros(0)
 
 
-#: Rough CPU cost of one simulated second per controller (FAC with its default 5 sets).
-_COST_PER_S = {"passive": 0.001, "proposed": 0.02, "fac": 0.05, "fac-ppf": 0.05}
+#: Rough CPU cost of one simulated second per kernel of the engine (FAC with its
+#: default 5 sets; a user's kernels as the FAC's).
+_COST_PER_S = {"zero": 0.001, "proposed": 0.02, "fac": 0.05}
 
 
 def _expected_cost(key: tuple) -> float:
@@ -81,8 +83,23 @@ def _expected_cost(key: tuple) -> float:
     road, controller, _, _, _, ov, duration, _ = key
     n_sets = dict(ov).get("fac.n_sets", 5)
     horizon = duration or (50.0 if road == "random" else 10.0)
-    return horizon * _COST_PER_S.get(controller, 0.05) * (
-        (n_sets / 5) ** 2 if get_controller(controller).kernel == "fac" else 1.0)
+    kernel = get_controller(controller).kernel
+    return horizon * _COST_PER_S.get(kernel, 0.05) * (
+        (n_sets / 5) ** 2 if kernel == "fac" else 1.0)
+
+
+def _reads(controller: str, params: Mapping[str, Any]) -> bool:
+    """Whether `controller`'s block parameters hold every key of `params`.
+
+    A dotted key names a block parameter or one field of it
+    (``controller.ppf1.rho0`` of ``controller.ppf1``). The proposed
+    controller's gains and funnels are its block's; the FAC with PPF reads
+    its first funnel from the same :class:`~ppfctl.params.model.ControllerParams`
+    but under its own keys (``fac.ppf``), so a ``--params`` set of the
+    proposed controller leaves it at the printed set.
+    """
+    keys = get_controller(controller).loop_params(paper_scenario("random"))
+    return all(k in keys or k.rpartition(".")[0] in keys for k in params)
 
 
 def _record_run(spec: dict) -> dict:
@@ -115,7 +132,8 @@ class RunCache:
         progress bar advances by the plan of :func:`~ppfctl.studies.reproduce.report.plan`; a planned run's
         step is taken when it finishes.
     params : mapping, optional
-        Controller overrides of every proposed run (``--params``, e.g.
+        Controller overrides of every run of a controller that reads them
+        (``--params`` of the proposed controller, e.g.
         :func:`ppfctl.params.presets.preset`); default: the printed sets.
     workers : int, optional
         Processes of :meth:`fetch_planned` (:func:`ppfctl.studies.sweep.run_batch`;
@@ -172,11 +190,13 @@ class RunCache:
             duration: float | None = None, timed: bool = False, **options) -> RunRecord:
         """The :class:`RunRecord` of :func:`~ppfctl.simulation.simulate.simulate` with these arguments.
 
-        The cache's `params` apply to the proposed controller, under
-        `overrides`; `signals` are kept in the record; `duration` overrides
+        The cache's `params` apply, under `overrides`, to a controller whose
+        block parameters hold their keys (:func:`_reads`: the proposed
+        controller's for a ``--params`` set); `signals` are kept in the record; `duration` overrides
         the cache's; a `timed` run of a plan runs alone (:meth:`fetch_planned`).
         """
-        ov = (self.params if controller == "proposed" else {}) | dict(overrides or {})
+        ov = (self.params if self.params and _reads(controller, self.params) else {}) \
+            | dict(overrides or {})
         key = (road, controller, speed_kmh, seed, disturbance, tuple(sorted(ov.items())),
                self.duration if duration is None else duration,
                tuple(sorted(options.items())))

@@ -15,6 +15,7 @@ from typing import Callable, Iterable
 import numpy as np
 
 from ...loop.registry import get_controller
+from . import PAPER_CONTROLLERS
 from .runs import RunCache, RunRecord
 
 __all__ = ["paper_values", "compare", "MATCH_TOLERANCE_PCT", "passive_table",
@@ -149,7 +150,7 @@ def controller_table(table: str, runs: RunCache, seeds: Iterable[int] = range(10
     """
     rows = passive_table(table, seeds, seed, runs=runs)
     ref = paper_values()[table]
-    for ctrl in ("fac", "proposed"):
+    for ctrl in PAPER_CONTROLLERS:
         for v, paper in zip(ref[_SPEEDS_KEY], ref[ctrl]):
             r = runs.get("random", ctrl, v, seed, _RMS_TABLES[table])
             row = {"speed_kmh": v, "controller": ctrl}
@@ -185,7 +186,7 @@ def timing_table(table: str, runs: RunCache, seed: int = 0) -> list[dict]:
            "vs the paper's MATLAB; compare the FAC/proposed ratio")
     for i, v in enumerate(ref[_SPEEDS_KEY]):
         cost = {}
-        for ctrl in ("fac", "proposed"):
+        for ctrl in PAPER_CONTROLLERS:
             r = runs.get("random", ctrl, v, seed, dist, timed=True)
             cpu = r.metrics["engine_cpu_time_s"]
             span = max(r.t_end, 1e-12)
