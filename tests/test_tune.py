@@ -367,6 +367,22 @@ def test_run_cache_applies_params_to_the_proposed_runs_only():
         preset("tuned")["controller.k3"]
     assert runs.get("random", "proposed", overrides={"controller.k3": 1.0}) \
         .scenario.controller.k3 == 1.0
+    # the FAC with PPF reads funnel 1 from the same parameters, under its own keys
+    printed = paper_scenario("random").controller
+    for other in ("fac-ppf", "skyhook"):
+        assert runs.get("random", other).scenario.controller == printed, other
+
+
+@pytest.mark.parametrize("params, readers", [
+    (preset("tuned"), {"proposed"}),
+    ({"controller.c_sky": 3000.0}, {"skyhook", "hybrid"}),
+    ({"controller.q_tyre": 1.0, "controller.r_force": 0.5}, {"lqr", "lqr-cancel"}),
+])
+def test_run_cache_params_reach_the_controllers_that_read_them(params, readers):
+    from ppfctl.studies.reproduce.runs import _reads
+
+    assert {c for c in ("passive", "proposed", "fac", "fac-ppf", "skyhook", "groundhook",
+                        "hybrid", "lqr", "lqr-cancel") if _reads(c, params)} == readers
 
 
 # --------------------------------------------------------------------------

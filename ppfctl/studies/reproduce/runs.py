@@ -89,16 +89,19 @@ def _expected_cost(key: tuple) -> float:
 
 
 def _reads(controller: str, params: Mapping[str, Any]) -> bool:
-    """Whether `controller`'s block parameters hold every key of `params`.
+    """Whether `controller` takes every key of `params` as an override.
 
-    A dotted key names a block parameter or one field of it
-    (``controller.ppf1.rho0`` of ``controller.ppf1``). The proposed
+    A built-in takes its block's parameters, a dotted key naming one or a
+    field of one (``controller.ppf1.rho0`` of ``controller.ppf1``); a user's
+    spec its named parameters (its designed ones follow from them). The proposed
     controller's gains and funnels are its block's; the FAC with PPF reads
     its first funnel from the same :class:`~ppfctl.params.model.ControllerParams`
     but under its own keys (``fac.ppf``), so a ``--params`` set of the
     proposed controller leaves it at the printed set.
     """
-    keys = get_controller(controller).loop_params(paper_scenario("random"))
+    spec = get_controller(controller)
+    keys = (spec.block_params(paper_scenario("random")) if spec.block_params is not None
+            else {f"controller.{k}" for k in spec.parameters})
     return all(k in keys or k.rpartition(".")[0] in keys for k in params)
 
 
