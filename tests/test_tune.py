@@ -607,3 +607,31 @@ def test_tune_another_controller_bad_input(tmp_path, capsys, argv, message):
     assert len(lines) == 1 and lines[0].startswith("ppfctl: error: "), err
     assert message in lines[0], lines[0]
     assert not out.exists()
+
+
+def test_a_spec_under_a_name_registered_for_another_is_refused(tmp_path):
+    from ppfctl.loop.registry import ControllerSpec
+
+    other = ControllerSpec("skyhook", ("u",), ("x2",), output=_sky_output,
+                           parameters={"c_sky": 1000.0})
+    out = tmp_path / "out"
+    with pytest.raises(ValueError, match=re.escape(
+            "controller = 'skyhook' is invalid: must be a name not registered for another "
+            "controller")):
+        tune(TuneProblem(**(TINY | {"controller": other, "space": {"c_sky": (1.0, 2.0)}})),
+             out, **TINY_RUN)
+    assert not out.exists()
+
+
+def test_a_folder_of_the_proposed_controller_before_it_was_recorded(tmp_path):
+    """A tune.json without "controller" is the default controller's; another's is refused."""
+    from ppfctl.studies.tune.search import check_tune_args
+
+    problem = TuneProblem(**TINY)
+    old = problem.to_dict()
+    assert old.pop("controller") == "proposed"
+    (tmp_path / "tune.json").write_text(json.dumps(old))
+    check_tune_args(problem, tmp_path, holdout=(7,), verify_duration=0.4)
+    (tmp_path / "tune.json").write_text(json.dumps(old | {"controller": "skyhook"}))
+    with pytest.raises(ValueError, match="another problem .*differs in controller"):
+        check_tune_args(problem, tmp_path, holdout=(7,), verify_duration=0.4)

@@ -47,10 +47,10 @@ def _problem_from(args):
     for key, value in args.bound:
         parts = value.split(":")
         try:
-            if len(parts) != (2 if own else len(parts)) or len(parts) not in (2, 3) or \
-                    (len(parts) == 3 and parts[2] not in SCALES):
+            scale = parts[2:]
+            if len(parts) not in ((2,) if own else (2, 3)) or not set(scale) <= set(SCALES):
                 raise ValueError
-            bounds[key] = (float(parts[0]), float(parts[1]), *parts[2:])
+            bounds[key] = (float(parts[0]), float(parts[1]), *scale)
         except ValueError:
             rule = "LO:HI" if own else "LO:HI or LO:HI:SCALE, SCALE one of " + ", ".join(SCALES)
             raise UsageError(f"--bound {key} = {value!r} is invalid: must be {rule}") from None
