@@ -177,8 +177,8 @@ def test_run_record_keeps_only_the_signals_asked_for():
 def test_road_figures_draw_every_case(tmp_path, params):
     """Figs. 7-8 draw one curve per entry of ROAD_FIGURE_CASES (and the --params
     set when given): the printed set stops at t = 0 (Theorem 1's initial
-    condition), the shipped bump/sine preset completes the horizon; the progress
-    plan counts every curve."""
+    condition), the shipped bump/sine preset and ppf-h2's shipped set complete
+    the horizon; the progress plan counts every curve."""
     from ppfctl.params.presets import preset
     from ppfctl.studies.reproduce.figures import ROAD_FIGURE_CASES
     from ppfctl.studies.reproduce.report import plan, reproduce
@@ -198,6 +198,30 @@ def test_road_figures_draw_every_case(tmp_path, params):
         tuned = rows["proposed, tuned-bumpsine"]
         assert tuned["completed"] and tuned["breach_signal"] is None
         assert tuned["t_end"] == pytest.approx(0.3)
+        h2 = rows["ppf-h2 (shipped set)"]
+        assert h2["controller"] == "ppf-h2"
+        assert h2["completed"] and h2["t_end"] == pytest.approx(0.3)
+        assert h2["rms_acc"] < rows["passive"]["rms_acc"]
         assert (tmp_path / f"{fig}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     road = [c for c in res["conclusion"] if c.startswith("Bump road:")]
     assert len(road) == 1 and "proposed, tuned-bumpsine completes" in road[0]
+
+
+@pytest.mark.parametrize("controller, name, key, value", [
+    ("ppf-h2", "ppfh2", "reference.mu1", 300.0),
+    ("proposed", "tuned-bumpsine", "controller.ppf1.rho0", 0.12),
+])
+def test_road_figure_case_preset_names_either_kind(controller, name, key, value):
+    """A case's preset may name a proposed-controller set or a registered
+    controller's shipped set (with its scenario overrides)."""
+    from ppfctl.studies.reproduce.figures import _case_overrides
+
+    assert _case_overrides(controller, name)[key] == pytest.approx(value, rel=1e-3)
+
+
+def test_road_figure_case_rejects_another_controllers_set():
+    """A controller's shipped set cannot be drawn as another controller's."""
+    from ppfctl.studies.reproduce.figures import _case_overrides
+
+    with pytest.raises(ValueError, match="'ppfh2' is invalid for controller 'fac'.*'ppf-h2'"):
+        _case_overrides("fac", "ppfh2")

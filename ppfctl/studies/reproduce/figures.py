@@ -7,7 +7,7 @@ import functools
 import os
 from typing import Any, Callable, Iterable
 
-from ...params.presets import preset
+from ...params.presets import CONTROLLER_PRESETS, controller_preset, preset
 from .runs import RunCache
 from .tables import _run_record
 
@@ -38,17 +38,33 @@ def mass_sweep(runs: RunCache, masses: Iterable[float] = FIG6_MASSES,
 
 
 #: The curves of Figs. 7-8 (bump and sine road), one ``(label, controller,
-#: preset)`` each: a name of :data:`ppfctl.params.presets.PRESETS` or a mapping
-#: of overrides sets the controller's parameters whatever ``--params`` says (on
-#: the printed sets); None leaves the controller's own (``--params`` for the
-#: proposed one). With ``--params`` the proposed controller's set is drawn too.
+#: preset)`` each: a name of :data:`ppfctl.params.presets.PRESETS`, of
+#: :data:`~ppfctl.params.presets.CONTROLLER_PRESETS` (a registered controller's
+#: shipped set, with its scenario overrides) or a mapping of overrides sets the
+#: controller's parameters whatever ``--params`` says (on the printed sets);
+#: None leaves the controller's own (``--params`` for the proposed one). With
+#: ``--params`` the proposed controller's set is drawn too.
 ROAD_FIGURE_CASES = (
     ("passive", "passive", None),
     ("FAC", "fac", None),
     ("proposed (printed set)", "proposed", "paper"),
     ("proposed, ρ20 = 2 (IC holds)", "proposed", {"controller.ppf2.rho0": 2.0}),
     ("proposed, tuned-bumpsine", "proposed", "tuned-bumpsine"),
+    ("ppf-h2 (shipped set)", "ppf-h2", "ppfh2"),
 )
+
+
+def _case_overrides(controller: str, name: Any) -> dict:
+    """The overrides of a case's preset (see :data:`ROAD_FIGURE_CASES`)."""
+    if not isinstance(name, str):
+        return dict(name or {})
+    if name not in CONTROLLER_PRESETS:
+        return preset(name)
+    owner, overrides = controller_preset(name)
+    if owner != controller:
+        raise ValueError(f"preset = {name!r} is invalid for controller {controller!r}: "
+                         f"it is a set of {owner!r}")
+    return overrides
 
 
 def _road_figure_cases(params: bool) -> list[tuple[str, str, Any]]:
@@ -89,8 +105,8 @@ def _figures(target: str, runs: RunCache, printed: RunCache, out_dir: str, seed:
         res = []
         for _, ctrl, pre in cases:
             cache = runs if pre is None else printed
-            ov = preset(pre) if isinstance(pre, str) else dict(pre or {})
-            res.append(cache.get(road, ctrl, overrides=ov, signals=signals))
+            res.append(cache.get(road, ctrl, overrides=_case_overrides(ctrl, pre),
+                                 signals=signals))
         data = [{"case": lab, "controller": ctrl, "rms_acc": r.metrics["rms_acc"]}
                 | _run_record(r) for (lab, ctrl, _), r in zip(cases, res)]
         # each proposed set's own step-1 funnel (they differ), where it ran
