@@ -8,7 +8,7 @@ import os
 from typing import Any, Callable, Iterable
 
 from ...loop.registry import get_controller
-from ...params.presets import preset
+from ...params.presets import CONTROLLER_PRESETS, controller_preset, preset
 from . import FAC, PASSIVE, PROPOSED
 from .runs import RunCache
 from .tables import _run_record
@@ -40,17 +40,33 @@ def mass_sweep(runs: RunCache, masses: Iterable[float] = FIG6_MASSES,
 
 
 #: The curves of Figs. 7-8 (bump and sine road), one ``(label, controller,
-#: preset)`` each: a name of :data:`ppfctl.params.presets.PRESETS` or a mapping
-#: of overrides sets the controller's parameters whatever ``--params`` says (on
-#: the printed sets); None leaves the controller's own (``--params`` for the
-#: proposed one). With ``--params`` the proposed controller's set is drawn too.
+#: preset)`` each: a name of :data:`ppfctl.params.presets.PRESETS`, of
+#: :data:`~ppfctl.params.presets.CONTROLLER_PRESETS` (a registered controller's
+#: shipped set, with its scenario overrides) or a mapping of overrides sets the
+#: controller's parameters whatever ``--params`` says (on the printed sets);
+#: None leaves the controller's own (``--params`` for the proposed one). With
+#: ``--params`` the proposed controller's set is drawn too.
 ROAD_FIGURE_CASES = (
     ("passive", "passive", None),
     ("FAC", "fac", None),
     ("proposed (printed set)", "proposed", "paper"),
     ("proposed, ρ20 = 2 (IC holds)", "proposed", {"controller.ppf2.rho0": 2.0}),
     ("proposed, tuned-bumpsine", "proposed", "tuned-bumpsine"),
+    ("ppf-h2 (shipped set)", "ppf-h2", "ppfh2"),
 )
+
+
+def _case_overrides(controller: str, name: Any) -> dict:
+    """The overrides of a case's preset (see :data:`ROAD_FIGURE_CASES`)."""
+    if not isinstance(name, str):
+        return dict(name or {})
+    if name not in CONTROLLER_PRESETS:
+        return preset(name)
+    owner, overrides = controller_preset(name)
+    if owner != controller:
+        raise ValueError(f"preset = {name!r} is invalid for controller {controller!r}: "
+                         f"it is a set of {owner!r}")
+    return overrides
 
 
 def _road_figure_cases(params: bool) -> list[tuple[str, str, Any]]:
@@ -91,14 +107,16 @@ def _figures(target: str, runs: RunCache, printed: RunCache, out_dir: str, seed:
         res = []
         for _, ctrl, pre in cases:
             cache = runs if pre is None else printed
-            ov = preset(pre) if isinstance(pre, str) else dict(pre or {})
-            res.append(cache.get(road, ctrl, overrides=ov, signals=signals))
+            res.append(cache.get(road, ctrl, overrides=_case_overrides(ctrl, pre),
+                                 signals=signals))
         data = [{"case": lab, "controller": ctrl, "rms_acc": r.metrics["rms_acc"]}
                 | _run_record(r) for (lab, ctrl, _), r in zip(cases, res)]
         # each set's own step-1 funnel (they differ), where it ran: that of the
-        # controllers whose first funnel is the scenario's ppf1 (the built-ins' xi1)
+        # built-in controllers whose first funnel is the scenario's ppf1 (their
+        # xi1; a user's kernels, ppf-h2's among them, keep their funnels' own widths)
         funnels = [i for i, ((_, ctrl, _), r) in enumerate(zip(cases, res))
-                   if "xi1" in get_controller(ctrl).funnels and r.n_samples]
+                   if (spec := get_controller(ctrl)).kernel != "user"
+                   and "xi1" in spec.funnels and r.n_samples]
         draw = functools.partial(plotting.plot_tracking, res, [lab for lab, _, _ in cases],
                                  path, title=f"Fig. {target[-1]}: {road} road",
                                  funnels=funnels)
