@@ -3,11 +3,7 @@ from __future__ import annotations
 
 import csv
 import json
-import os
-import signal
-import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -25,7 +21,7 @@ from ppfctl.studies.frontier.plan import FrontierStudy
 from ppfctl.studies.frontier.run import load_fronts, run_study
 from ppfctl.studies.frontier.table import (TABLE_COLUMNS, format_table, frontier_distance,
                                            study_table)
-from ppfctl.studies.sweep import HOLD_AFTER_ENV, read_results
+from ppfctl.studies.sweep import read_results
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -261,7 +257,7 @@ def test_different_study_refused_before_running(tmp_path):
 
 
 @pytest.mark.parametrize("workers", [1, 2])
-def test_kill_minus_9_then_resume(tmp_path, workers):
+def test_kill_minus_9_then_resume(tmp_path, workers, kill_after_rows, resume):
     """Killed mid-way (the sweep log's testing hook holds it after HELD rows),
     the same command resumes: no finished run repeated, none lost."""
     n_runs, held = 8, 3
@@ -270,26 +266,10 @@ def test_kill_minus_9_then_resume(tmp_path, workers):
            "0:3", "--duration", "0.5", "--controllers", "passive,proposed@tuned",
            "--front-points", "3", "--workers", str(workers), "--no-progress",
            "--out", str(out)]
-    err = tmp_path / "stderr.txt"
-    with open(err, "w") as fh:
-        proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=fh,
-                                start_new_session=True,
-                                env=os.environ | {HOLD_AFTER_ENV: str(held)})
-    res = out / "results.csv"
-    give_up = time.monotonic() + 600  # a guard against a hung run, not a timing assertion
-    try:
-        while not (res.exists() and res.read_text().count("\n") == 1 + held):
-            assert proc.poll() is None, f"the study ended unheld: {err.read_text()}"
-            assert time.monotonic() < give_up, f"not {held} rows in 10 minutes"
-            time.sleep(0.05)
-        assert proc.poll() is None
-    finally:
-        os.killpg(proc.pid, signal.SIGKILL)
-        proc.wait()
-    before = res.read_text()
+    before = kill_after_rows(cmd, out, held, tmp_path / "stderr.txt")
     assert not (out / "table.json").exists()
-    env = {k: v for k, v in os.environ.items() if k != HOLD_AFTER_ENV}
-    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, env=env)
+    resume(cmd)
+    res = out / "results.csv"
     after = res.read_text()
     assert after.startswith(before)
     ids = [r["run_id"] for r in read_results(out)]

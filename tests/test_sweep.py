@@ -1,11 +1,7 @@
 """Sweeps: ranges, grid validation, resume after interruption, Dask."""
 import csv
-import os
 import re
-import signal
-import subprocess
 import sys
-import time
 
 import pytest
 
@@ -153,7 +149,7 @@ def test_cli_sweep_and_bad_input(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("workers", [1, 2])
-def test_kill_minus_9_then_resume(tmp_path, workers):
+def test_kill_minus_9_then_resume(tmp_path, workers, kill_after_rows, resume):
     """A sweep killed with SIGKILL mid-way and started again with the same
     command loses no run and duplicates none.
 
@@ -164,29 +160,11 @@ def test_kill_minus_9_then_resume(tmp_path, workers):
     cmd = [sys.executable, "-m", "ppfctl.cli", "sweep", "--seeds", f"0:{n_runs - 1}",
            "--speeds", "100", "--duration", "0.5", "--workers", str(workers),
            "--no-progress", "--out", str(out)]
-    err = tmp_path / "stderr.txt"
-    with open(err, "w") as fh:
-        proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=fh,
-                                start_new_session=True,
-                                env=os.environ | {HOLD_AFTER_ENV: str(held)})
-    res = out / "results.csv"
-    # a guard against a hung sweep, not a timing assertion
-    give_up = time.monotonic() + 600
-    try:
-        # the hook makes HELD rows the most the first process ever writes
-        while not (res.exists() and res.read_text().count("\n") == 1 + held):
-            assert proc.poll() is None, f"the sweep ended unheld: {err.read_text()}"
-            assert time.monotonic() < give_up, f"not {held} rows in 10 minutes"
-            time.sleep(0.05)
-        assert proc.poll() is None
-    finally:
-        os.killpg(proc.pid, signal.SIGKILL)
-        proc.wait()
-    before = res.read_text()
+    before = kill_after_rows(cmd, out, held, tmp_path / "stderr.txt")
     ids = [r["run_id"] for r in read_results(out)]
     assert len(set(ids)) == len(ids) == held
-    env = {k: v for k, v in os.environ.items() if k != HOLD_AFTER_ENV}
-    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, env=env)
+    resume(cmd)
+    res = out / "results.csv"
     after = res.read_text()
     assert after.startswith(before)          # the finished rows are kept as they were
     assert sorted(r["run_id"] for r in read_results(out)) == list(range(n_runs))
