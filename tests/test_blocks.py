@@ -24,7 +24,8 @@ from ppfctl.blocks.plant import (pack_plant, plant_block, plant_output, plant_pa
                                  plant_update)
 from ppfctl.blocks.reference import (pack_reference, reference_block, reference_forces,
                                      reference_params, reference_update)
-from ppfctl.blocks.roads import disturbance_output, random_road_update
+from ppfctl.blocks.roads import (disturbance_output, pack_disturbance, pack_road,
+                                 random_road_update)
 
 OUT = {name: i for i, name in enumerate(PROPOSED_OUTPUTS)}
 
@@ -464,19 +465,122 @@ def test_closed_loop_wiring():
     cp = scn.controller
     xc = _inputs_for(t, [0.3, -0.2, 0.4], cp, scn.theta_nominal, np.random.default_rng(2))
     x = np.concatenate([xc[:4], xc[4:6], [0.002]])
-    a, b = prm["road.p"]
-    hold, omega = prm["noise.p"][0], prm["noise.p"][1:]
+    a, b = prm["road.cutoff"], prm["road.gain"]
+    hold, omega = prm["noise.hold_time"], prm["noise.omega"]
     om = omega[int(t // hold)]
     zr, zr_dot = x[6], -a * x[6] + b * om
-    w = disturbance_output(t, np.zeros(0), np.zeros(0), prm["disturbance.p"])[0]
+    w = disturbance_output(t, np.zeros(0), np.zeros(0), pack_disturbance(prm))[0]
     u = proposed_output(t, np.zeros(0), xc, pack_proposed(prm))[0]
     assert math.isfinite(u) and u != 0.0
     dx = plant_update(t, x[:4], np.array([u, zr, zr_dot, w]), pack_plant(prm))
     dy = reference_update(t, x[4:6], np.array([dx[3]]), pack_reference(prm))
-    dz = random_road_update(t, x[6:], np.array([om]), prm["road.p"])
+    dz = random_road_update(t, x[6:], np.array([om]), pack_road(prm, "random"))
     np.testing.assert_allclose(sys.dynamics(t, x, []), np.concatenate([dx, dy, dz]),
                                rtol=1e-12, atol=1e-12)
     # and the outputs carry the same signals
     out = dict(zip(sys.output_labels, sys.output(t, x, [])))
     np.testing.assert_allclose([out["u"], out["w"], out["omega"], out["zr_dot"]],
                                [u, w, om, zr_dot], rtol=1e-12)
+
+
+# --------------------------------------------------------------------------
+# Every block's packed vector is described by its layout's label tuple
+# --------------------------------------------------------------------------
+def _layout_cases():
+    from ppfctl.blocks.controllers.fac import FAC, fac_block, pack_fac
+    from ppfctl.blocks.controllers.held import HELD, held_block, pack_held
+    from ppfctl.blocks.controllers.proposed import PROPOSED
+    from ppfctl.blocks.plant import PLANT
+    from ppfctl.blocks.reference import REFERENCE
+    from ppfctl.blocks import roads
+    from ppfctl.params.model import PPF
+    from ppfctl.params.roads import BumpRoad, FileRoad, RandomRoad, SineRoad
+
+    file_road = FileRoad(t=np.array([0.0, 1.0, 2.0]), zr=np.array([0.0, 0.01, 0.0]))
+    cases = [("plant", plant_block(), PLANT, pack_plant),
+             ("reference", reference_block(), REFERENCE, pack_reference),
+             ("proposed", proposed_block(), PROPOSED, pack_proposed),
+             ("fac", fac_block(), FAC, lambda prm: pack_fac(prm, "fac")),
+             ("fac-ppf", fac_block(ppf=PPF(0.1, 0.01, 5.0)), FAC,
+              lambda prm: pack_fac(prm, "fac")),
+             ("held", held_block(), HELD, pack_held),
+             ("disturbance", roads.disturbance_block(), roads.DISTURBANCE,
+              roads.pack_disturbance)]
+    for road in (RandomRoad(), BumpRoad(), SineRoad(), file_road):
+        blocks = roads.road_blocks(road, 0.05)
+        cases.append((f"road-{road.kind}", blocks[0], roads.ROAD_LAYOUTS[road.kind],
+                      lambda prm, kind=road.kind: roads.pack_road(prm, kind)))
+        if road.kind == "random":
+            cases.append(("noise", blocks[1], roads.NOISE, roads.pack_noise))
+        if road.kind != "file":
+            cases.append((f"road_acc-{road.kind}",
+                          roads.road_acceleration_block(road, 0.05),
+                          roads.ROAD_ACCELERATION, roads.pack_road_acceleration))
+    return cases
+
+
+_LAYOUT_CASES = _layout_cases()
+
+
+@pytest.mark.parametrize("label, block, layout, pack", _LAYOUT_CASES,
+                         ids=[c[0] for c in _LAYOUT_CASES])
+def test_block_keys_are_its_layout(label, block, layout, pack):
+    """The python-control block's own keys are its layout's key tuple (an
+    optional key may be absent), and the packed vector has the layout's length."""
+    prefix = "fac" if label.startswith("fac") else block.name
+    own = tuple(k.split(".", 1)[1] for k in block.params if k.split(".", 1)[0] == prefix)
+    assert own == tuple(k for k in layout.keys
+                        if k in own or k not in layout.optional)
+    p = pack(block.params)
+    if layout.size is not None:
+        extra = (len(pack_road_for_acc(block.params)) if label.startswith("road_acc")
+                 else 0)
+        assert p.size == layout.size + extra
+
+
+def pack_road_for_acc(params):
+    """The road's own vector that a road-acceleration block appends."""
+    from ppfctl.blocks.roads import pack_road
+    return pack_road(params, params["road_acc.kind"])
+
+
+_FIXED = [c for c in _LAYOUT_CASES if c[2].size is not None and not c[0].startswith("road_acc")]
+
+
+@pytest.mark.parametrize("label, block, layout, pack", _FIXED, ids=[c[0] for c in _FIXED])
+def test_each_key_lands_at_its_offset(label, block, layout, pack):
+    """Changing one numeric key of the block's params changes the packed
+    vector at that key's offset and nowhere else among the keys' numbers
+    (derived numbers may follow it)."""
+    prefix = "fac" if label.startswith("fac") else block.name
+    base = pack(block.params)
+    n_keys = layout.offset(layout.derived[0]) if layout.derived else layout.size
+    checked = 0
+    for key in layout.keys:
+        name = f"{prefix}.{key}"
+        value = block.params.get(name)
+        if isinstance(value, (bool, str)) or value is None:
+            continue
+        v = np.asarray(value, dtype=float)
+        changed = pack(block.params | {name: (v * 1.5 + 0.25).tolist() if v.ndim
+                                       else float(v) * 1.5 + 0.25})
+        diff = np.flatnonzero(changed[:n_keys] != base[:n_keys])
+        at = layout.offset(key)
+        assert set(diff) <= set(range(at, at + layout.widths[key])) and diff.size
+        checked += 1
+    assert checked >= 1
+
+
+def test_layout_rejects_a_wrong_width():
+    """A funnel key with the wrong number of numbers names the key and the rule."""
+    prm = proposed_block().params | {"controller.ppf2": (0.1, 0.2)}
+    with pytest.raises(ValueError, match=r"controller.ppf2 has 2 numbers: must have 8"):
+        pack_proposed(prm)
+
+
+def test_funnels_in_a_row():
+    """The proposed controller's kernels find funnel i at C_PPF + 8 i."""
+    from ppfctl.blocks.controllers.common import FUNNEL
+    from ppfctl.blocks.controllers.proposed import C_PPF, PROPOSED
+    assert [PROPOSED.offset(f"ppf{i}") for i in (1, 2, 3)] == \
+        [C_PPF + FUNNEL.size * i for i in range(3)]

@@ -66,9 +66,9 @@ def test_same_noise_at_every_speed():
     params = [road_params(RandomRoad(speed_kmh=v, seed=4), 3.0)
               for v in (20.0, 40.0, 60.0, 100.0)]
     for p in params[1:]:
-        np.testing.assert_array_equal(p["noise.p"], params[0]["noise.p"])
+        np.testing.assert_array_equal(p["noise.omega"], params[0]["noise.omega"])
     for v, p in zip((20.0, 40.0, 60.0, 100.0), params):
-        a, b = p["road.p"]
+        a, b = p["road.cutoff"], p["road.gain"]
         V = v / 3.6
         np.testing.assert_allclose(a, 2 * math.pi * 1e-4 * V, rtol=1e-14)
         np.testing.assert_allclose(b, 2 * math.pi * 0.1 * math.sqrt(256e-6 * V),
@@ -135,8 +135,8 @@ def test_random_road_block_outputs():
     road = RandomRoad(seed=11)
     filt, noise = road_blocks(road, 1.0)
     prm = road_params(road, 1.0)
-    omega = prm["noise.p"][1:]
-    a, b = prm["road.p"]
+    omega = prm["noise.omega"]
+    a, b = prm["road.cutoff"], prm["road.gain"]
     for t in (0.0, 0.0049, 0.0101, 0.5555, 0.999):
         om = noise.output(t, [], [])
         np.testing.assert_array_equal(om, [omega[int(t // 0.01)]])
@@ -366,3 +366,41 @@ def test_disturbance_force_divides_by_mass(m_s):
     blk = disturbance_block(Disturbance(enabled=True, kind="force"), m_s=m_s)
     got = [blk.output(t, [], [])[0] for t in T_DIST]
     np.testing.assert_allclose(got, _w(T_DIST) / m_s, rtol=1e-13, atol=1e-17)
+
+
+def test_bump_and_sine_share_the_offsets_road_acceleration_reads():
+    """road_acceleration reads a bump's amplitude and speed before branching on
+    the kind; a sine's amplitude and frequency must sit at the same offsets."""
+    from ppfctl.blocks.roads import BUMP_ROAD, SINE_ROAD
+    assert BUMP_ROAD.offset("amplitude") == SINE_ROAD.offset("amplitude")
+    assert BUMP_ROAD.offset("speed") == SINE_ROAD.offset("frequency")
+
+
+@pytest.mark.parametrize("road, key, field", [
+    ("sine", "road.amplitude", {"road.amplitude": 0.04}),
+    ("bump", "road.speed", {"road.speed_kmh": 20.0}),
+    ("random", "road.gain", {"road.G_z_n0": 64e-6}),
+    ("random", "disturbance.gain", {"disturbance.enabled": True}),
+])
+def test_python_control_params_override_by_key(road, key, field):
+    """A python-control user changes a road or the disturbance by its key in
+    ``params=``: the response equals that of the scenario with the field changed,
+    and differs from the unchanged loop's."""
+    import control
+    import ppfctl
+    from ppfctl.loop.closedloop import loop_params
+    from ppfctl.params.scenario import paper_scenario
+
+    scn = paper_scenario(road).with_overrides({"duration": 0.3})
+    changed = scn.with_overrides(field)
+    value = loop_params("passive", changed)[key]
+    sys = ppfctl.closed_loop("passive", scn)
+    T = np.linspace(0.0, 0.3, 31)
+    X0 = np.zeros(sys.nstates)
+    kw = {"solve_ivp_kwargs": {"rtol": 1e-9, "atol": 1e-12, "max_step": 0.01}}
+    got = control.input_output_response(sys, T, 0.0, X0, params={key: value}, **kw)
+    want = control.input_output_response(ppfctl.closed_loop("passive", changed), T, 0.0,
+                                         X0, **kw)
+    plain = control.input_output_response(sys, T, 0.0, X0, **kw)
+    np.testing.assert_allclose(got.outputs, want.outputs, rtol=1e-12, atol=1e-15)
+    assert not np.allclose(got.outputs, plain.outputs, rtol=1e-6, atol=0)

@@ -18,28 +18,32 @@ import numpy as np
 
 from ..jit import jit
 from .nlsys import make_block
+from .packing import PackedLayout
 from ..params.model import SuspensionParams
 from .signals import PLANT_INPUTS, PLANT_OUTPUTS, PLANT_STATES
 
-__all__ = ["plant_params", "pack_plant", "plant_forces", "plant_accelerations", "plant_update",
+__all__ = ["PLANT", "plant_params", "pack_plant", "plant_forces", "plant_accelerations", "plant_update",
            "plant_output", "plant_output_into", "plant_block"]
 
 
-_FIELDS = ("m_s", "m_u", "k_s1", "k_s2", "k_s3", "k_t", "c_s1", "c_s2", "c_t",
-           "damper", "g")
-M_S, M_U, K_S1, K_S2, K_S3, K_T, C_S1, C_S2, C_T, SYMMETRIC, G = range(11)
+#: The plant's keys ``plant.<key>`` (the fields of
+#: :class:`~ppfctl.params.model.SuspensionParams`), in packed order; ``damper``
+#: packs as 1 for ``"symmetric"``, else 0.
+PLANT = PackedLayout(("m_s", "m_u", "k_s1", "k_s2", "k_s3", "k_t", "c_s1", "c_s2", "c_t",
+                      "damper", "g"))
+M_S, M_U, K_S1, K_S2, K_S3, K_T, C_S1, C_S2, C_T, SYMMETRIC, G = (
+    PLANT.offset(k) for k in PLANT.keys)
+_CODES = {"damper": lambda v: 1.0 if v == "symmetric" else 0.0}
 
 
 def plant_params(p: SuspensionParams, prefix: str = "plant") -> dict:
     """Block parameters of `p` as a python-control ``params`` dict."""
-    return {f"{prefix}.{f}": getattr(p, f) for f in _FIELDS}
+    return PLANT.keyed(prefix, {f: getattr(p, f) for f in PLANT.keys})
 
 
 def pack_plant(params: Mapping, prefix: str = "plant") -> np.ndarray:
-    """Packed parameter vector read from a python-control ``params`` dict."""
-    v = [params[f"{prefix}.{f}"] for f in _FIELDS]
-    v[SYMMETRIC] = 1.0 if v[SYMMETRIC] == "symmetric" else 0.0
-    return np.array(v, dtype=float)
+    """Packed parameter vector (:data:`PLANT`) read from a python-control ``params`` dict."""
+    return PLANT.pack(params, prefix, codes=_CODES)
 
 
 @jit

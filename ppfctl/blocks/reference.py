@@ -19,39 +19,43 @@ import numpy as np
 
 from ..jit import jit
 from .nlsys import make_block
+from .packing import PackedLayout
 from ..params.model import BioinspiredParams
 from .signals import REFERENCE_INPUTS, REFERENCE_OUTPUTS, REFERENCE_STATES
 
-__all__ = ["reference_params", "pack_reference", "reference_forces", "reference_acceleration",
+__all__ = ["REFERENCE", "reference_params", "pack_reference", "reference_forces", "reference_acceleration",
            "reference_update", "reference_output", "reference_block"]
 
 
-_FIELDS = ("M", "k_v", "k_h", "L1", "L2", "theta1", "mu1", "mu2", "n_x")
-# packed: the fields, then the geometry derived from them (so that a changed
-# theta1 in a params dict cannot leave a stale theta2 behind)
-R_M, R_KV, R_KH, R_L1, R_L2, R_TH1, R_MU1, R_MU2, R_NX, R_V0, R_C0, R_BASE = range(12)
+#: The reference's keys ``reference.<key>`` (the fields of
+#: :class:`~ppfctl.params.model.BioinspiredParams`; ``base`` packs as 1 for
+#: ``"road"``, else 0), then the geometry derived from them, ``v0`` and ``c0``
+#: (so that a changed theta1 in a params dict cannot leave a stale theta2 behind).
+REFERENCE = PackedLayout(("M", "k_v", "k_h", "L1", "L2", "theta1", "mu1", "mu2", "n_x", "base"),
+                         derived=("v0", "c0"), optional=("base",))
+R_M, R_KV, R_KH, R_L1, R_L2, R_TH1, R_MU1, R_MU2, R_NX, R_BASE, R_V0, R_C0 = (
+    REFERENCE.offset(k) for k in REFERENCE.labels)
+_CODES = {"base": lambda v: 1.0 if v == "road" else 0.0}
 
 
 def reference_params(p: BioinspiredParams, prefix: str = "reference") -> dict:
     """Block parameters of `p` (:math:`\\theta_2` is derived when packing)."""
-    return {f"{prefix}.{f}": getattr(p, f) for f in _FIELDS + ("base",)}
+    return REFERENCE.keyed(prefix, {f: getattr(p, f) for f in REFERENCE.keys})
 
 
 def pack_reference(params: Mapping, prefix: str = "reference") -> np.ndarray:
-    """Packed parameter vector read from a python-control ``params`` dict.
+    """Packed parameter vector (:data:`REFERENCE`) read from a python-control ``params`` dict.
 
-    Appends :math:`v_0 = L_1\\sin\\theta_1` and
+    The keys (``base``: 1 when the road drives the reference, else 0; absent,
+    0), then :math:`v_0 = L_1\\sin\\theta_1` and
     :math:`L_1\\cos\\theta_1 + L_2\\cos\\theta_2` with
-    :math:`\\theta_2 = \\arcsin(L_1\\sin\\theta_1/L_2)` (:doc:`reading 4 </readings>`), and 1 when the
-    road drives the reference (``base="road"``), else 0.
+    :math:`\\theta_2 = \\arcsin(L_1\\sin\\theta_1/L_2)` (:doc:`reading 4 </readings>`).
     """
-    v = [float(params[f"{prefix}.{f}"]) for f in _FIELDS]
-    L1, L2, th1 = v[R_L1], v[R_L2], v[R_TH1]
+    L1, L2, th1 = (float(params[f"{prefix}.{k}"]) for k in ("L1", "L2", "theta1"))
     v0 = L1 * math.sin(th1)
     th2 = math.asin(v0 / L2)
-    v += [v0, L1 * math.cos(th1) + L2 * math.cos(th2),
-          1.0 if params.get(f"{prefix}.base", "unsprung") == "road" else 0.0]
-    return np.array(v, dtype=float)
+    return REFERENCE.pack(params, prefix, codes=_CODES,
+                          derived={"v0": v0, "c0": L1 * math.cos(th1) + L2 * math.cos(th2)})
 
 
 @jit

@@ -9,19 +9,35 @@ Each road is a :class:`control.NonlinearIOSystem` with outputs ``zr`` and
 * bump, sine and file roads are static functions of time.
 
 The disturbance block gives the sprung-mass acceleration ``w`` of Table 5.
+
+Every block's ``params`` are named keys, one :class:`~ppfctl.blocks.packing.PackedLayout`
+per block (:data:`ROAD_LAYOUTS`, :data:`NOISE`, :data:`DISTURBANCE`): the
+random road's ``road.cutoff`` and ``road.gain`` (:math:`2\\pi n_z V` and
+:math:`2\\pi n_0\\sqrt{G_z(n_0) V}` of eq. 56), the bump's ``road.amplitude``
+(:math:`\\alpha/4`), ``road.speed`` [m/s] and ``road.length``, the sine's
+``road.amplitude`` and ``road.frequency``, a file road's ``road.t``,
+``road.zr``, ``road.zr_dot``; the noise's ``noise.hold_time`` and
+``noise.omega`` (the samples); the disturbance's ``disturbance.gain`` (0 off,
+1 an acceleration, :math:`1/m_s` a force) and ``a1, f1, a2, f2``. A
+python-control user overrides them by key, e.g.
+``control.input_output_response(sys, T, 0, X0, params={"road.amplitude": 0.05})``;
+the compiled engine packs its vectors with the same layouts.
 """
 from __future__ import annotations
 
 import csv
 import math
 import os
+from typing import Mapping
+
 import control
 import numpy as np
 
 from ..jit import jit
 from .nlsys import make_block
+from .packing import PackedLayout
 from ..params.roads import KMH, BumpRoad, Disturbance, FileRoad, RandomRoad, SineRoad
-from .signals import ROAD_OUTPUTS
+from .signals import ROAD_KINDS, ROAD_OUTPUTS
 
 __all__ = ["road_acceleration", "road_acceleration_output", "road_acceleration_block",
            "ISO8608_CLASSES", "iso8608_roughness", "iso8608_road", "road_noise",
@@ -29,7 +45,36 @@ __all__ = ["road_acceleration", "road_acceleration_output", "road_acceleration_b
            "disturbance_params", "random_road_update", "random_road_output",
            "held_noise_output", "bump_road_output", "sine_road_output", "table_road_output",
            "disturbance_output", "road_profile", "random_road_rate", "bump_road", "sine_road",
-           "table_road", "disturbance"]
+           "table_road", "disturbance", "RANDOM_ROAD", "BUMP_ROAD", "SINE_ROAD", "FILE_ROAD",
+           "ROAD_LAYOUTS", "NOISE", "DISTURBANCE", "ROAD_ACCELERATION", "pack_road",
+           "pack_noise", "pack_disturbance", "pack_road_acceleration"]
+
+#: Eq. (56)'s filter :math:`\\dot z_r = -a z_r + b\\,\\omega`: ``cutoff`` a [1/s], ``gain`` b.
+RANDOM_ROAD = PackedLayout(("cutoff", "gain"))
+#: Eq. (58): ``amplitude`` :math:`\\alpha/4` [m], ``speed`` V [m/s], ``length`` l [m].
+BUMP_ROAD = PackedLayout(("amplitude", "speed", "length"))
+#: Sec. 4.3: ``amplitude`` A [m], ``frequency`` f [Hz].
+SINE_ROAD = PackedLayout(("amplitude", "frequency"))
+#: A measured profile: the samples ``t`` [s], ``zr`` [m], ``zr_dot`` [m/s], of one length.
+FILE_ROAD = PackedLayout(("t", "zr", "zr_dot"), widths={"t": None, "zr": None, "zr_dot": None})
+#: Each road kind's layout (keys ``road.<key>``).
+ROAD_LAYOUTS = {"random": RANDOM_ROAD, "bump": BUMP_ROAD, "sine": SINE_ROAD, "file": FILE_ROAD}
+#: The held noise of eq. (56): ``hold_time`` h [s] and the samples ``omega`` (keys ``noise.<key>``).
+NOISE = PackedLayout(("hold_time", "omega"), widths={"omega": None})
+#: Table 5: ``gain`` (0: off, 1: an acceleration, 1/m_s: a force [N]),
+#: ``a1, f1, a2, f2`` (keys ``disturbance.<key>``).
+DISTURBANCE = PackedLayout(("gain", "a1", "f1", "a2", "f2"))
+#: The road-acceleration block: ``kind`` (a road kind), then the road's own
+#: vector, packed from the road's keys ``road.<key>``.
+ROAD_ACCELERATION = PackedLayout(("kind",))
+
+_CUTOFF, _GAIN = RANDOM_ROAD.offset("cutoff"), RANDOM_ROAD.offset("gain")
+_B_AMP, _B_SPEED, _B_LENGTH = (BUMP_ROAD.offset(k) for k in ("amplitude", "speed", "length"))
+_S_AMP, _S_FREQ = SINE_ROAD.offset("amplitude"), SINE_ROAD.offset("frequency")
+_HOLD, _OMEGA = NOISE.offset("hold_time"), NOISE.offset("omega")
+_D_GAIN, _D_A1, _D_F1, _D_A2, _D_F2 = (DISTURBANCE.offset(k) for k in DISTURBANCE.keys)
+_N_FILE = len(FILE_ROAD.keys)
+_KIND, _ROAD_AT = ROAD_ACCELERATION.offset("kind"), ROAD_ACCELERATION.size
 
 
 #: ISO 8608 class means of the displacement PSD G_d(n0) at n0 = 0.1 cycle/m [m^3].
@@ -141,8 +186,8 @@ def read_road_csv(path: str | os.PathLike, speed_kmh: float | None = None
 # --------------------------------------------------------------------------
 @jit
 def random_road_rate(zr, omega, p):
-    """Eq. (56): :math:`\\dot z_r = -a z_r + b\\,\\omega`; ``p = [a, b]``."""
-    return -p[0] * zr + p[1] * omega
+    """Eq. (56): :math:`\\dot z_r = -a z_r + b\\,\\omega`; `p` as :data:`RANDOM_ROAD`."""
+    return -p[_CUTOFF] * zr + p[_GAIN] * omega
 
 
 @jit
@@ -164,19 +209,19 @@ def random_road_output(t, x, u, p):
 
 @jit
 def held_noise_output(t, x, u, p):
-    """Sample-and-hold noise: ``p = [hold_time, omega_0, omega_1, ...]``."""
-    n = p.size - 1
-    k = int(math.floor(t / p[0] + 1e-9))  # round-off at the hold instants
+    """Sample-and-hold noise; `p` as :data:`NOISE`, ``[hold_time, omega_0, omega_1, ...]``."""
+    n = p.size - _OMEGA
+    k = int(math.floor(t / p[_HOLD] + 1e-9))  # round-off at the hold instants
     k = min(max(k, 0), n - 1)
     y = np.empty(1)
-    y[0] = p[1 + k]
+    y[0] = p[_OMEGA + k]
     return y
 
 
 @jit
 def bump_road(t, p):
-    """Eq. (58) ``(zr, zr_dot)``: ``p = [alpha / divisor, V (m/s), l (m)]``."""
-    amp, v, length = p[0], p[1], p[2]  # read before the branch (see ppfctl.jit)
+    """Eq. (58) ``(zr, zr_dot)``; `p` as :data:`BUMP_ROAD`."""
+    amp, v, length = p[_B_AMP], p[_B_SPEED], p[_B_LENGTH]  # read before the branch (see ppfctl.jit)
     w = 2.0 * math.pi * v / length
     if 0.0 <= t <= length / v:
         return amp * (1.0 - math.cos(w * t)), amp * w * math.sin(w * t)
@@ -185,26 +230,28 @@ def bump_road(t, p):
 
 @jit
 def sine_road(t, p):
-    """Sec. 4.3 ``(zr, zr_dot)`` of :math:`z_r = A\\sin 2\\pi f t`; ``p = [A, f]``."""
-    w = 2.0 * math.pi * p[1]
-    return p[0] * math.sin(w * t), p[0] * w * math.cos(w * t)
+    """Sec. 4.3 ``(zr, zr_dot)`` of :math:`z_r = A\\sin 2\\pi f t`; `p` as :data:`SINE_ROAD`."""
+    w = 2.0 * math.pi * p[_S_FREQ]
+    return p[_S_AMP] * math.sin(w * t), p[_S_AMP] * w * math.cos(w * t)
 
 
 @jit
 def road_acceleration(t, zr_dot, kind, p):
     """Road acceleration :math:`\\ddot z_r` for the reading ``reference.base="road"``.
 
-    ``kind`` as :data:`ppfctl.loop.layout.ROAD_KINDS` (0 random, 1 bump, 2 sine);
-    `p` the road's packed parameters. On the random road it is
+    ``kind`` as :data:`~ppfctl.blocks.signals.ROAD_KINDS` (0 random, 1 bump, 2 sine);
+    `p` the road's packed parameters (:data:`ROAD_LAYOUTS`). On the random road it is
     :math:`-a\\dot z_r`, the derivative of eq. (56) between the hold instants
     (the jumps of the held noise are impulses, which no reading of eq. (8) can
     feed to a mass; they are left out).
     """
     if kind == 0:
-        return -p[0] * zr_dot
-    amp, p1 = p[0], p[1]  # read before the branch (see ppfctl.jit)
+        return -p[_CUTOFF] * zr_dot
+    # read before the branch (see ppfctl.jit): a bump's amplitude and speed sit
+    # where a sine's amplitude and frequency do (tests/test_roads.py checks)
+    amp, p1 = p[_B_AMP], p[_B_SPEED]
     if kind == 1:
-        length = p[2]
+        length = p[_B_LENGTH]
         w = 2.0 * math.pi * p1 / length
         return amp * w * w * math.cos(w * t) if 0.0 <= t <= length / p1 else 0.0
     w = 2.0 * math.pi * p1
@@ -213,28 +260,29 @@ def road_acceleration(t, zr_dot, kind, p):
 
 @jit
 def road_acceleration_output(t, x, u, p):
-    """``[zr_ddot]`` from ``u = [zr_dot]``; ``p = [kind, road parameters...]``."""
+    """``[zr_ddot]`` from ``u = [zr_dot]``; ``p = [kind, road parameters...]`` (:func:`pack_road_acceleration`)."""
     y = np.empty(1)
-    y[0] = road_acceleration(t, u[0], int(p[0]), p[1:])
+    y[0] = road_acceleration(t, u[0], int(p[_KIND]), p[_ROAD_AT:])
     return y
 
 
 @jit
 def table_road(t, p):
-    """Measured profile ``(zr, zr_dot)``: ``p = [n, t_0.., zr_0.., zr_dot_0..]``, linear interpolation."""
-    n = int(p[0])
-    ts = p[1:1 + n]
-    return (np.interp(t, ts, p[1 + n:1 + 2 * n]),
-            np.interp(t, ts, p[1 + 2 * n:1 + 3 * n]))
+    """Measured profile ``(zr, zr_dot)``, linear interpolation; `p` as :data:`FILE_ROAD`,
+    ``[t_0.., zr_0.., zr_dot_0..]``."""
+    n = p.size // _N_FILE
+    ts = p[0:n]
+    return (np.interp(t, ts, p[n:2 * n]),
+            np.interp(t, ts, p[2 * n:3 * n]))
 
 
 @jit
 def disturbance(t, p):
-    """Table 5: :math:`w = g(a_1\\sin 2\\pi f_1 t + a_2\\sin 2\\pi f_2 t)`; ``p = [g, a1, f1, a2, f2]``."""
-    if p[0] == 0.0:
+    """Table 5: :math:`w = g(a_1\\sin 2\\pi f_1 t + a_2\\sin 2\\pi f_2 t)`; `p` as :data:`DISTURBANCE`."""
+    if p[_D_GAIN] == 0.0:
         return 0.0
-    return p[0] * (p[1] * math.sin(2.0 * math.pi * p[2] * t)
-                   + p[3] * math.sin(2.0 * math.pi * p[4] * t))
+    return p[_D_GAIN] * (p[_D_A1] * math.sin(2.0 * math.pi * p[_D_F1] * t)
+                         + p[_D_A2] * math.sin(2.0 * math.pi * p[_D_F2] * t))
 
 
 @jit
@@ -278,46 +326,83 @@ def disturbance_output(t, x, u, p):
 # Parameters and blocks
 # --------------------------------------------------------------------------
 def road_params(road, duration: float) -> dict:
-    """Block parameters of a road (keys ``road.p`` and, for eq. 56, ``noise.p``)."""
+    """Block parameters of a road: its keys ``road.<key>`` (:data:`ROAD_LAYOUTS`)
+    and, for eq. (56), the noise's ``noise.hold_time`` and ``noise.omega`` (:data:`NOISE`).
+
+    Examples
+    --------
+    >>> from ppfctl.blocks.roads import road_params
+    >>> from ppfctl.params.roads import SineRoad
+    >>> road_params(SineRoad(amplitude=0.02, frequency=1.5), 10.0)
+    {'road.amplitude': 0.02, 'road.frequency': 1.5}
+    """
     if isinstance(road, RandomRoad):
         v = road.speed
-        a = 2.0 * math.pi * road.n_z * v
-        b = 2.0 * math.pi * road.n0 * math.sqrt(road.G_z_n0 * v)
-        noise = road_noise(road, duration)
-        return {"road.p": np.array([a, b]),
-                "noise.p": np.concatenate(([road.hold_time], noise))}
+        values = {"cutoff": 2.0 * math.pi * road.n_z * v,
+                  "gain": 2.0 * math.pi * road.n0 * math.sqrt(road.G_z_n0 * v)}
+        noise = {"hold_time": road.hold_time, "omega": road_noise(road, duration)}
+        return RANDOM_ROAD.keyed("road", values) | NOISE.keyed("noise", noise)
     if isinstance(road, BumpRoad):
-        return {"road.p": np.array([road.height / road.amplitude_divisor,
-                                    road.speed, road.length])}
-    if isinstance(road, SineRoad):
-        return {"road.p": np.array([road.amplitude, road.frequency])}
-    if isinstance(road, FileRoad):
-        return {"road.p": np.concatenate(([road.t.size], road.t, road.zr, road.zr_dot))}
-    raise TypeError(f"road = {road!r} is invalid: must be a RandomRoad, BumpRoad, "
-                    "SineRoad or FileRoad")
+        values = {"amplitude": road.height / road.amplitude_divisor, "speed": road.speed,
+                  "length": road.length}
+    elif isinstance(road, SineRoad):
+        values = {"amplitude": road.amplitude, "frequency": road.frequency}
+    elif isinstance(road, FileRoad):
+        values = {"t": road.t, "zr": road.zr, "zr_dot": road.zr_dot}
+    else:
+        raise TypeError(f"road = {road!r} is invalid: must be a RandomRoad, BumpRoad, "
+                        "SineRoad or FileRoad")
+    return ROAD_LAYOUTS[road.kind].keyed("road", values)
+
+
+def pack_road(params: Mapping, kind: str, prefix: str = "road") -> np.ndarray:
+    """The packed vector of a road of `kind` (:data:`ROAD_LAYOUTS`) from its keys."""
+    return ROAD_LAYOUTS[kind].pack(params, prefix)
+
+
+def pack_noise(params: Mapping, prefix: str = "noise") -> np.ndarray:
+    """The packed vector of the held noise (:data:`NOISE`) from its keys."""
+    return NOISE.pack(params, prefix)
+
+
+def pack_disturbance(params: Mapping, prefix: str = "disturbance") -> np.ndarray:
+    """The packed vector of the disturbance (:data:`DISTURBANCE`) from its keys."""
+    return DISTURBANCE.pack(params, prefix)
+
+
+def pack_road_acceleration(params: Mapping, prefix: str = "road_acc",
+                           road: str = "road") -> np.ndarray:
+    """``[kind, road...]`` of :func:`road_acceleration_output`: the code of
+    ``road_acc.kind`` and the road's vector, from the road's own keys (one key
+    changes both blocks)."""
+    kind = params[f"{prefix}.kind"]
+    return np.concatenate((ROAD_ACCELERATION.pack(params, prefix,
+                                                  codes={"kind": ROAD_KINDS.__getitem__}),
+                           pack_road(params, kind, road)))
 
 
 _ROAD_OUTPUT_FUNCS = {"bump": bump_road_output, "sine": sine_road_output,
                       "file": table_road_output}
 
 
-def _static(func, key, name, inputs, outputs, params):
-    def outfcn(t, x, u, prm):
-        return func(float(t), np.zeros(0), np.asarray(u, dtype=float),
-                    np.asarray(prm[key], dtype=float))
-    return control.NonlinearIOSystem(None, outfcn, inputs=inputs, outputs=outputs, name=name, params=params)
+def _static(func, pack, name, inputs, outputs, params):
+    return make_block(None, func, pack, name=name, inputs=inputs, outputs=outputs,
+                      params=params)
 
 
 def road_acceleration_block(road, duration: float) -> control.NonlinearIOSystem:
     """Static block ``road_acc``: input ``zr_dot``, output ``zr_ddot`` (:func:`road_acceleration`).
 
     For a random, bump or sine road (:class:`~ppfctl.params.scenario.Scenario` rejects
-    the reading with a file road).
+    the reading with a file road). Its ``params`` are ``road_acc.kind`` and the
+    road's keys (:func:`road_params`), which the road block carries as well.
     """
-    kind = {"random": 0.0, "bump": 1.0, "sine": 2.0}[road.kind]
-    p = np.concatenate(([kind], road_params(road, duration)["road.p"]))
-    return _static(road_acceleration_output, "road_acc.p", "road_acc", ("zr_dot",),
-                   ("zr_ddot",), {"road_acc.p": p})
+    if road.kind == "file":
+        raise ValueError("road.kind = 'file' is invalid for the road acceleration: "
+                         "must be 'random', 'bump' or 'sine'")
+    params = {k: v for k, v in road_params(road, duration).items() if k.startswith("road.")}
+    return _static(road_acceleration_output, pack_road_acceleration, "road_acc",
+                   ("zr_dot",), ("zr_ddot",), {"road_acc.kind": road.kind} | params)
 
 
 def road_blocks(road, duration: float) -> list:
@@ -334,32 +419,35 @@ def road_blocks(road, duration: float) -> list:
     -------
     list of control.NonlinearIOSystem
         ``[road, noise]`` for eq. (56) (the filter with state ``zr`` and input
-        ``omega``, and the held noise source), ``[road]`` otherwise.
+        ``omega``, and the held noise source), ``[road]`` otherwise; their
+        ``params`` are :func:`road_params`' keys.
     """
     params = road_params(road, duration)
+    own = {k: v for k, v in params.items() if k.startswith("road.")}
+    pack = lambda prm: pack_road(prm, road.kind)  # noqa: E731
     if isinstance(road, RandomRoad):
-        filt = make_block(random_road_update, random_road_output,
-                          lambda prm: np.asarray(prm["road.p"], dtype=float), name="road",
+        filt = make_block(random_road_update, random_road_output, pack, name="road",
                           inputs=("omega",), outputs=ROAD_OUTPUTS, states=("zr",),
-                          params={"road.p": params["road.p"]})
-        noise = _static(held_noise_output, "noise.p", "noise", 0, ("omega",),
-                        {"noise.p": params["noise.p"]})
+                          params=own)
+        noise = _static(held_noise_output, pack_noise, "noise", 0, ("omega",),
+                        {k: v for k, v in params.items() if k.startswith("noise.")})
         return [filt, noise]
-    return [_static(_ROAD_OUTPUT_FUNCS[road.kind], "road.p", "road", 0,
-                    ROAD_OUTPUTS, params)]
+    return [_static(_ROAD_OUTPUT_FUNCS[road.kind], pack, "road", 0, ROAD_OUTPUTS, own)]
 
 
 def disturbance_params(dist: Disturbance, m_s: float) -> dict:
-    """Block parameters of the disturbance; a force is turned into ``w = F / m_s``."""
+    """Block parameters of the disturbance (:data:`DISTURBANCE`); a force is
+    turned into ``w = F / m_s`` by its ``gain``."""
     gain = 0.0 if not dist.enabled else (1.0 if dist.kind == "acceleration" else 1.0 / m_s)
-    return {"disturbance.p": np.array([gain, dist.a1, dist.f1, dist.a2, dist.f2])}
+    return DISTURBANCE.keyed("disturbance", {"gain": gain, "a1": dist.a1, "f1": dist.f1,
+                                             "a2": dist.a2, "f2": dist.f2})
 
 
 def disturbance_block(dist: Disturbance | None = None, m_s: float = 240.0
                       ) -> control.NonlinearIOSystem:
     """Table 5's disturbance as a static block with output ``w`` [m/s^2]."""
     dist = Disturbance(enabled=True) if dist is None else dist
-    return _static(disturbance_output, "disturbance.p", "disturbance", 0, ("w",),
+    return _static(disturbance_output, pack_disturbance, "disturbance", 0, ("w",),
                    disturbance_params(dist, m_s))
 
 
@@ -378,9 +466,9 @@ def road_profile(road, t: np.ndarray, duration: float | None = None) -> np.ndarr
     p = road_params(road, max(duration, float(t[-1])))
     out = np.empty((2, t.size))
     if isinstance(road, RandomRoad):
-        a, b = p["road.p"]
-        hold = p["noise.p"][0]
-        omega = p["noise.p"][1:]
+        a, b = p["road.cutoff"], p["road.gain"]
+        hold = p["noise.hold_time"]
+        omega = p["noise.omega"]
         # sample k holds on [k h, (k+1) h); the 1e-9 absorbs round-off in t / h
         k = np.minimum(np.floor(t / hold + 1e-9).astype(int), omega.size - 1)
         # exact solution of the linear filter: state at each hold boundary first
@@ -397,7 +485,7 @@ def road_profile(road, t: np.ndarray, duration: float | None = None) -> np.ndarr
         out[1] = -a * out[0] + b * omega[k]
         return out
     func = _ROAD_OUTPUT_FUNCS[road.kind]
-    rp = p["road.p"]
+    rp = pack_road(p, road.kind)
     for i, ti in enumerate(t):
         out[:, i] = func(float(ti), np.zeros(0), np.zeros(0), rp)
     return out

@@ -12,7 +12,7 @@ from __future__ import annotations
 __all__ = ["PLANT_STATES", "PLANT_INPUTS", "PLANT_OUTPUTS", "REFERENCE_STATES",
            "REFERENCE_INPUTS", "REFERENCE_OUTPUTS", "ROAD_OUTPUTS", "CONTROLLER_INPUTS",
            "PROPOSED_OUTPUTS", "PASSIVE_OUTPUTS", "FAC_OUTPUTS", "FAC_PPF_OUTPUTS",
-           "HELD_OUTPUTS"]
+           "HELD_OUTPUTS", "ROAD_KINDS"]
 
 PLANT_STATES = ("x1", "x2", "x3", "x4")
 PLANT_INPUTS = ("u", "zr", "zr_dot", "w")
@@ -25,6 +25,9 @@ REFERENCE_STATES = ("y1", "y2")
 REFERENCE_INPUTS = ("a_base",)
 REFERENCE_OUTPUTS = ("y1", "y2")
 ROAD_OUTPUTS = ("zr", "zr_dot")
+#: The road kinds' codes: the compiled engine's ``kinds[0]`` and the road
+#: acceleration block's ``kind`` (:mod:`ppfctl.blocks.roads`).
+ROAD_KINDS = {"random": 0, "bump": 1, "sine": 2, "file": 3}
 #: Measured signals every feedback controller receives.
 CONTROLLER_INPUTS = PLANT_STATES + REFERENCE_OUTPUTS
 PROPOSED_OUTPUTS = ("u", "u1", "u2", "e1", "e2", "e3", "xi1", "xi2", "xi3",

@@ -129,7 +129,7 @@ def integrate(method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_max,
     clip : bool
         The controller clips xi; a breach is recorded but does not stop.
     kinds, pp, pr, pc, pw, pd : ndarrays
-        Road and controller kernel codes (:data:`~ppfctl.loop.layout.ROAD_KINDS`, :data:`~ppfctl.loop.layout.KERNELS`)
+        Road and controller kernel codes (:data:`~ppfctl.blocks.signals.ROAD_KINDS`, :data:`~ppfctl.loop.layout.KERNELS`)
         and the packed parameters of the plant, reference, controller, road
         and disturbance.
     nout : int

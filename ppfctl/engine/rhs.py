@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..blocks.controllers.common import FUNNEL
 from ..blocks.controllers.fac import (F_CLIP, F_PPF_ON, F_RHO, fac_funnel, fac_law,
                                       fac_update_into)
 from ..blocks.controllers.held import held_force
@@ -37,8 +38,8 @@ from ..blocks.reference import R_BASE, reference_acceleration
 from ..blocks.roads import (bump_road, disturbance, random_road_rate, road_acceleration,
                             sine_road, table_road)
 from ..jit import jit
-from ..loop.layout import (KERNELS, ROAD_KINDS, X_CONTROLLER, X_REFERENCE, Y_CONTROLLER,
-                           Y_REFERENCE)
+from ..blocks.signals import ROAD_KINDS
+from ..loop.layout import KERNELS, X_CONTROLLER, X_REFERENCE, Y_CONTROLLER, Y_REFERENCE
 from ..loop.userkernels import JIT_ENABLED, U_HEAD, U_NU, U_NY
 from .contract import FULL
 
@@ -46,21 +47,26 @@ __all__ = ["rhs", "rhs_into", "sample_outputs", "funnel_ratio"]
 
 
 _USER = KERNELS["user"]
+_PROPOSED = KERNELS["proposed"]
+_HELD = KERNELS["held"]
+_RANDOM = ROAD_KINDS["random"]
+_BUMP = ROAD_KINDS["bump"]
 # the kinds that need FULL
 _FILE_ROAD = ROAD_KINDS["file"]
 _FAC = KERNELS["fac"]
+_FUNNEL_DL, _FUNNEL_DU = FUNNEL.offset("delta_L"), FUNNEL.offset("delta_U")
 
 
 @jit
 def _road(t, X, omega, road_kind, pw, full):
     """``(zr, zr_dot)`` of the road at t (random road: the last state)."""
-    if road_kind == 0:
+    if road_kind == _RANDOM:
         zr = X[X.size - 1]
         return zr, random_road_rate(zr, omega, pw)
-    if road_kind == 1:
+    if road_kind == _BUMP:
         return bump_road(t, pw)
     if full is not None:  # FULL
-        if _builtin_full(full) and road_kind == 3:
+        if _builtin_full(full) and road_kind == _FILE_ROAD:
             return table_road(t, pw)
     return sine_road(t, pw)
 
@@ -68,7 +74,7 @@ def _road(t, X, omega, road_kind, pw, full):
 @jit
 def _n_ctrl(X, road_kind):
     """Number of controller states (between the reference's and the road's)."""
-    return X.size - X_CONTROLLER - (1 if road_kind == 0 else 0)
+    return X.size - X_CONTROLLER - (1 if road_kind == _RANDOM else 0)
 
 
 @jit
@@ -168,12 +174,12 @@ def _force(t, X, zr, zr_dot, w, road_kind, ctrl_kind, pc, work, full):
     ``full`` is :data:`~ppfctl.engine.contract.COMMON`, :data:`~ppfctl.engine.contract.FULL`, or a user's ``(update, output)``
     callbacks, which compile the FULL code as well.
     """
-    if ctrl_kind == 1:
+    if ctrl_kind == _PROPOSED:
         return proposed_law(t, X, pc)[0]
-    if ctrl_kind == 3:
+    if ctrl_kind == _HELD:
         return held_force(t, pc)
     if full is not None:  # FULL
-        if _builtin_full(full) and ctrl_kind == 2:
+        if _builtin_full(full) and ctrl_kind == _FAC:
             return _fac_force(t, X, road_kind, pc, work)
         if ctrl_kind == _USER:
             return _user_outputs(t, X, zr, zr_dot, w, pc, work, full)
@@ -185,7 +191,7 @@ def _controller_rates(dX, t, X, road_kind, ctrl_kind, pc, work, full):
     """The controller's state rates into ``dX`` (the FAC's weights; a user's
     controller's states, its measurements still in ``work`` from :func:`_force`)."""
     if full is not None:  # FULL
-        if _builtin_full(full) and ctrl_kind == 2:
+        if _builtin_full(full) and ctrl_kind == _FAC:
             nc = _n_ctrl(X, road_kind)
             fac_update_into(dX[X_CONTROLLER:X_CONTROLLER + nc], t, X[X_CONTROLLER:X_CONTROLLER + nc], X, pc, work[:nc])
         if ctrl_kind == _USER:
@@ -216,7 +222,7 @@ def rhs_into(dX, t, X, omega, kinds, pp, pr, pc, pw, pd, work, full):
     w = disturbance(t, pd)
     force = _force(t, X, zr, zr_dot, w, road_kind, ctrl_kind, pc, work, full)
     a_s, a_u = plant_accelerations(X, force, zr, zr_dot, w, pp)
-    if road_kind == 0:
+    if road_kind == _RANDOM:
         dX[X.size - 1] = zr_dot
     dX[0] = X[1]
     dX[1] = a_s
@@ -285,17 +291,17 @@ def sample_outputs(Y, T, XS, OM, kinds, pp, pr, pc, pw, pd, full):
             x[j] = XS[j, k]
         zr, zr_dot = _road(t, x, OM[k], road_kind, pw, full)
         w = disturbance(t, pd)
-        if ctrl_kind == 1:
+        if ctrl_kind == _PROPOSED:
             n_c = 0
             for v in proposed_law(t, x, pc):  # iterated: an index could raise IndexError
                 y[Y_CONTROLLER + n_c] = v
                 n_c += 1
         else:
             # the passive and held controllers' only output, u
-            y[Y_CONTROLLER] = held_force(t, pc) if ctrl_kind == 3 else 0.0
+            y[Y_CONTROLLER] = held_force(t, pc) if ctrl_kind == _HELD else 0.0
             n_c = 1
             if full is not None:  # FULL
-                if ctrl_kind == 2:
+                if ctrl_kind == _FAC:
                     n_c = _fac_outputs(y, Y_CONTROLLER, t, x, road_kind, pc, work)
                 if ctrl_kind == _USER:
                     _user_outputs(t, x, zr, zr_dot, w, pc, work, full)
@@ -310,7 +316,7 @@ def sample_outputs(Y, T, XS, OM, kinds, pp, pr, pc, pw, pd, full):
         y[m] = zr
         y[m + 1] = zr_dot
         y[m + 2] = w
-        if road_kind == 0:
+        if road_kind == _RANDOM:
             y[m + 3] = OM[k]
         for j in range(y.size):
             Y[j, k] = y[j]
@@ -325,7 +331,7 @@ def _fac_funnel_ratio(t, X, pc):
     p = pc.copy()
     p[F_CLIP] = 0.0
     xi = fac_funnel(t, (X[0] - X[2]) - X[X_REFERENCE], (X[1] - X[3]) - X[X_REFERENCE + 1], p)[0]
-    dl, du = p[F_RHO + 6], p[F_RHO + 7]
+    dl, du = p[F_RHO + _FUNNEL_DL], p[F_RHO + _FUNNEL_DU]
     return (xi / du if xi >= 0 else -xi / dl), 1
 
 
@@ -346,10 +352,10 @@ def _proposed_funnel_ratio(t, X, pc):
 def _funnel_ratio(t, X, kinds, pc, full):
     """:func:`funnel_ratio` with ``full`` as in ``rhs_into``."""
     ctrl_kind = kinds[1]
-    if ctrl_kind == 1:
+    if ctrl_kind == _PROPOSED:
         return _proposed_funnel_ratio(t, X, pc)
     if full is not None:  # FULL
-        if _builtin_full(full) and ctrl_kind == 2:
+        if _builtin_full(full) and ctrl_kind == _FAC:
             return _fac_funnel_ratio(t, X, pc)
     return 0.0, 0
 

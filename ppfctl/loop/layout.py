@@ -1,4 +1,4 @@
-"""The loop's layout: the codes of its roads and controller kernels, where each
+"""The loop's layout: the codes of its controller kernels, where each
 block's states and outputs sit in the loop's vectors, and the codes of the
 signals a user's controller may measure.
 
@@ -12,11 +12,9 @@ from __future__ import annotations
 
 from ..blocks.signals import PLANT_OUTPUTS, PLANT_STATES, REFERENCE_OUTPUTS, REFERENCE_STATES
 
-__all__ = ["ROAD_KINDS", "KERNELS", "X_REFERENCE", "X_CONTROLLER", "Y_REFERENCE",
+__all__ = ["KERNELS", "X_REFERENCE", "X_CONTROLLER", "Y_REFERENCE",
            "Y_CONTROLLER", "SIGNAL_CODES"]
 
-#: The road kinds' codes (``kinds[0]`` of the packed loop).
-ROAD_KINDS = {"random": 0, "bump": 1, "sine": 2, "file": 3}
 #: The controller kernels compiled into the engine, by the name a
 #: :class:`~ppfctl.loop.registry.ControllerSpec` gives as its ``kernel``: no force,
 #: the proposed controller's, the FACs' (the FAC with PPF is the FAC's kernel

@@ -11,7 +11,9 @@ import numpy as np
 from ..blocks.plant import pack_plant
 from ..blocks.reference import pack_reference
 from ..engine.contract import BREACH, MAX_STEPS, OK, STEP_UNDERFLOW
-from ..loop.layout import KERNELS, ROAD_KINDS
+from ..blocks.roads import pack_disturbance, pack_road
+from ..blocks.signals import ROAD_KINDS
+from ..loop.layout import KERNELS
 from ..loop.registry import ControllerSpec
 from ..params.roads import BumpRoad, FileRoad, RandomRoad
 from ..params.scenario import Scenario
@@ -56,7 +58,7 @@ def output_grid(scn: Scenario, output_dt: float, dense: bool, params: dict,
     stops = stops[keep]
     stops[-1] = T
     if isinstance(road, RandomRoad):
-        omega = params["noise.p"][1:]
+        omega = params["noise.omega"]
         # the midpoint of each interval picks its sample robustly; the final
         # instant gets the sample that starts there
         idx = np.append((0.5 * (stops[:-1] + stops[1:]) / road.hold_time).astype(int),
@@ -71,16 +73,16 @@ def packed_loop(spec: ControllerSpec, scn: Scenario, params: dict) -> tuple:
     """The compiled engine's ``(kinds, pp, pr, pc, pw, pd)`` of a loop.
 
     From the loop's ``params`` (:func:`~ppfctl.loop.closedloop.loop_params`): the
-    road and controller kernel codes (:data:`ppfctl.loop.layout.ROAD_KINDS`,
+    road and controller kernel codes (:data:`ppfctl.blocks.signals.ROAD_KINDS`,
     :data:`~ppfctl.loop.layout.KERNELS`) and the packed vectors of the plant,
     reference, controller (:meth:`~ppfctl.loop.registry.ControllerSpec.packed`),
-    road and disturbance.
+    road and disturbance, each packed from its block's keys as the block packs them.
     """
     pp = pack_plant(params)
     pr = pack_reference(params)
     pc = spec.packed(scn, params)
-    pw = np.asarray(params["road.p"], dtype=float)
-    pd = np.asarray(params["disturbance.p"], dtype=float)
+    pw = pack_road(params, scn.road.kind)
+    pd = pack_disturbance(params)
     kinds = np.array([ROAD_KINDS[scn.road.kind], KERNELS[spec.kernel]],
                      dtype=np.int64)
     return kinds, pp, pr, pc, pw, pd

@@ -4,8 +4,16 @@ force limit.
 from __future__ import annotations
 
 from ...jit import jit
+from ..packing import PackedLayout
 
-_PPF_LEN = 8  # rhoU0, rhoUinf, lU, rhoL0, rhoLinf, lL, delta_L, delta_U
+__all__ = ["FUNNEL"]
+
+#: The eight numbers of a funnel key (``controller.ppf1``, ...), in the order
+#: of :class:`~ppfctl.params.model.PPF`'s ``upper() + lower() + (delta_L, delta_U)``.
+FUNNEL = PackedLayout(("rhoU0", "rhoUinf", "lU", "rhoL0", "rhoLinf", "lL", "delta_L", "delta_U"))
+_PPF_LEN = FUNNEL.size
+# offsets inside a funnel's eight numbers
+_RU0, _RUINF, _LU, _RL0, _RLINF, _LL, _DL, _DU = (FUNNEL.offset(k) for k in FUNNEL.keys)
 
 
 @jit(inline=True)  # on the engine's per-step path (see ppfctl.jit)

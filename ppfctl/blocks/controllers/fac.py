@@ -15,10 +15,11 @@ from ..nlsys import make_block
 from ..ppf import (normalized_error, normalized_error_dot, performance, performance_dot,
                    transform, transform_derivative)
 from ..signals import CONTROLLER_INPUTS
-from .common import _PPF_LEN, _saturate
+from ..packing import PackedLayout
+from .common import _DL, _DU, _LL, _LU, _PPF_LEN, _RL0, _RLINF, _RU0, _RUINF, _saturate
 from ..signals import FAC_OUTPUTS, FAC_PPF_OUTPUTS
 
-__all__ = ["fac_params", "pack_fac", "fac_nstates", "fac_basis", "fac_funnel", "fac_law",
+__all__ = ["FAC", "fac_params", "pack_fac", "fac_nstates", "fac_basis", "fac_funnel", "fac_law",
            "fac_update", "fac_output", "fac_block"]
 
 
@@ -26,16 +27,21 @@ __all__ = ["fac_params", "pack_fac", "fac_nstates", "fac_basis", "fac_funnel", "
 # Fuzzy adaptive comparator, eq. (38)-(39) (ref. [31]), and FAC with PPF,
 # eq. (42)-(46)
 # --------------------------------------------------------------------------
-# packed: lambda1, lambda2, theta, n_sets, range_z1, range_z2, width, gamma, sigma,
-# the FLS inputs (0: x_s1, x_s2; 1: z1, z2), then the PPF of eq. (42) (flag, clip, clip margin, and the 8 funnel numbers of
-# the proposed controller's layout: rhoU0, rhoUinf, lU, rhoL0, rhoLinf, lL, dL, dU),
-# then the force limit (0: none)
-F_L1, F_L2, F_THETA, F_N, F_R1, F_R2, F_W, F_GAMMA, F_SIGMA = range(9)
-F_INPUTS, F_PPF_ON, F_CLIP, F_MARGIN, F_RHO = 9, 10, 11, 12, 13
-F_UMAX = F_RHO + _PPF_LEN
 #: FLS input choices of :class:`~ppfctl.params.model.FACParams` (packed codes).
 FLS_INPUTS = {"tracking": 0.0, "suspension": 1.0}
-_F_LEN = F_UMAX + 1
+#: The FAC's keys ``<prefix>.<key>``, in packed order: gains, the fuzzy logic
+#: system and its inputs (:data:`FLS_INPUTS`), the force limit (None: 0,
+#: none), then the PPF of eq. (42) that only the FAC with PPF has (the funnel's
+#: eight numbers, ``on_breach``: 1 for ``"clip"``, the clip margin; zeros
+#: without), and derived from them ``ppf_on``, 1 when the funnel is there.
+FAC = PackedLayout(("lambda1", "lambda2", "theta", "n_sets", "range_z1", "range_z2", "width",
+                    "gamma", "sigma", "fls_inputs", "u_max", "ppf", "on_breach", "clip_margin"),
+                   widths={"ppf": _PPF_LEN}, derived=("ppf_on",),
+                   optional=("ppf", "on_breach", "clip_margin"))
+(F_L1, F_L2, F_THETA, F_N, F_R1, F_R2, F_W, F_GAMMA, F_SIGMA, F_INPUTS, F_UMAX, F_RHO,
+ F_CLIP, F_MARGIN, F_PPF_ON) = (FAC.offset(k) for k in FAC.labels)
+_CODES = {"fls_inputs": FLS_INPUTS.__getitem__, "u_max": lambda v: v or 0.0,
+          "on_breach": lambda v: 1.0 if v == "clip" else 0.0}
 
 
 def fac_params(p, theta: float, prefix: str = "fac", ppf=None,
@@ -59,32 +65,18 @@ def fac_params(p, theta: float, prefix: str = "fac", ppf=None,
     u_max : float, optional
         Force limit [N] (``controller.u_max``); None: none.
     """
-    out = {f"{prefix}.lambda1": p.lambda1, f"{prefix}.lambda2": p.lambda2,
-           f"{prefix}.theta": theta, f"{prefix}.n_sets": p.n_sets,
-           f"{prefix}.range_z1": p.range_z1, f"{prefix}.range_z2": p.range_z2,
-           f"{prefix}.width": p.width, f"{prefix}.gamma": p.gamma,
-           f"{prefix}.sigma": p.sigma, f"{prefix}.fls_inputs": p.fls_inputs,
-           f"{prefix}.u_max": u_max}
+    values = {k: getattr(p, k) for k in FAC.keys[:10] if k != "theta"}
+    values |= {"theta": theta, "u_max": u_max}
     if ppf is not None:
-        out |= {f"{prefix}.ppf": ppf.upper() + ppf.lower() + (ppf.delta_L, ppf.delta_U),
-                f"{prefix}.on_breach": on_breach, f"{prefix}.clip_margin": clip_margin}
-    return out
+        values |= {"ppf": ppf.upper() + ppf.lower() + (ppf.delta_L, ppf.delta_U),
+                   "on_breach": on_breach, "clip_margin": clip_margin}
+    return FAC.keyed(prefix, values)
 
 
 def pack_fac(params: Mapping, prefix: str = "fac") -> np.ndarray:
-    """Packed parameter vector of the FAC (with its PPF when the keys hold one)."""
-    keys = ("lambda1", "lambda2", "theta", "n_sets", "range_z1", "range_z2", "width",
-            "gamma", "sigma")
-    p = np.zeros(_F_LEN)
-    p[:F_INPUTS] = [params[f"{prefix}.{k}"] for k in keys]
-    p[F_INPUTS] = FLS_INPUTS[params[f"{prefix}.fls_inputs"]]
-    p[F_UMAX] = params[f"{prefix}.u_max"] or 0.0
-    if f"{prefix}.ppf" in params:
-        p[F_PPF_ON] = 1.0
-        p[F_CLIP] = 1.0 if params[f"{prefix}.on_breach"] == "clip" else 0.0
-        p[F_MARGIN] = params[f"{prefix}.clip_margin"]
-        p[F_RHO:F_UMAX] = params[f"{prefix}.ppf"]
-    return p
+    """Packed parameter vector (:data:`FAC`) of the FAC (with its PPF when the keys hold one)."""
+    return FAC.pack(params, prefix, codes=_CODES,
+                    derived={"ppf_on": 1.0 if f"{prefix}.ppf" in params else 0.0})
 
 
 def fac_nstates(n_sets: int) -> int:
@@ -133,11 +125,11 @@ def fac_funnel(t, xs1, xs2, p):
     :math:`\\theta u` in eq. (44). NaN beyond the funnel unless clipping.
     """
     b = F_RHO
-    ru = performance(t, p[b], p[b + 1], p[b + 2])
-    rl = performance(t, p[b + 3], p[b + 4], p[b + 5])
-    ru_dot = performance_dot(t, p[b], p[b + 1], p[b + 2])
-    rl_dot = performance_dot(t, p[b + 3], p[b + 4], p[b + 5])
-    dl, du = p[b + 6], p[b + 7]
+    ru = performance(t, p[b + _RU0], p[b + _RUINF], p[b + _LU])
+    rl = performance(t, p[b + _RL0], p[b + _RLINF], p[b + _LL])
+    ru_dot = performance_dot(t, p[b + _RU0], p[b + _RUINF], p[b + _LU])
+    rl_dot = performance_dot(t, p[b + _RL0], p[b + _RLINF], p[b + _LL])
+    dl, du = p[b + _DL], p[b + _DU]
     xi = normalized_error(xs1, ru, rl)
     if p[F_CLIP] != 0.0:
         m = 1.0 - p[F_MARGIN]

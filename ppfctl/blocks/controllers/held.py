@@ -14,19 +14,20 @@ import numpy as np
 
 from ...jit import jit
 from ..nlsys import make_block
+from ..packing import PackedLayout
 from ..signals import HELD_OUTPUTS
 
-__all__ = ["held_params", "pack_held", "unpack_held", "held_force", "held_output",
+__all__ = ["HELD", "held_params", "pack_held", "unpack_held", "held_force", "held_output",
            "held_block"]
 
 
 # --------------------------------------------------------------------------
 # Sampled-data controller: the held command through a first-order actuator
 # --------------------------------------------------------------------------
-# packed: sample instant t_k, held command u_k, force F_k at t_k, lag rate 2 pi f_a
-# (0: no lag)
-H_T0, H_U, H_F0, H_RATE = range(4)
-_HELD_KEYS = ("t0", "u_cmd", "f0", "lag_rate")
+#: The held command's keys ``controller.<key>``, in packed order: sample
+#: instant t_k, held command u_k, force F_k at t_k, lag rate 2 pi f_a (0: no lag).
+HELD = PackedLayout(("t0", "u_cmd", "f0", "lag_rate"))
+H_T0, H_U, H_F0, H_RATE = (HELD.offset(k) for k in HELD.keys)
 
 
 def held_params(t0: float = 0.0, u: float = 0.0, f0: float = 0.0,
@@ -52,12 +53,12 @@ def held_params(t0: float = 0.0, u: float = 0.0, f0: float = 0.0,
 
 def pack_held(params: Mapping, prefix: str = "controller") -> np.ndarray:
     """Packed vector ``[t_k, u_k, F_k, 2 pi f_a]`` of :func:`held_force`."""
-    return np.array([params[f"{prefix}.{k}"] for k in _HELD_KEYS], dtype=float)
+    return HELD.pack(params, prefix)
 
 
 def unpack_held(p: np.ndarray, prefix: str = "controller") -> dict:
     """Block parameters of a packed held command (inverse of :func:`pack_held`)."""
-    return {f"{prefix}.{k}": float(v) for k, v in zip(_HELD_KEYS, p)}
+    return HELD.keyed(prefix, {k: float(p[HELD.offset(k)]) for k in HELD.keys})
 
 
 @jit(inline=True)  # on the engine's per-step path (see ppfctl.jit)

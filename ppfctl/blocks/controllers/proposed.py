@@ -25,16 +25,28 @@ from ..nlsys import make_block
 from ...params.model import ControllerParams
 from ..ppf import normalized_error, performance, transform
 from ..signals import CONTROLLER_INPUTS
-from .common import _PPF_LEN, _saturate
+from ..packing import PackedLayout
+from .common import _DL, _DU, _LL, _LU, _PPF_LEN, _RL0, _RLINF, _RU0, _RUINF, _saturate
 from ..signals import PROPOSED_OUTPUTS
 
-__all__ = ["proposed_params", "pack_proposed", "proposed_law", "proposed_output",
+__all__ = ["PROPOSED", "proposed_params", "pack_proposed", "proposed_law", "proposed_output",
            "proposed_xi", "proposed_block"]
 
-# packed layout: gains and options, then 8 numbers per funnel
-C_K1, C_K2, C_K3, C_THETA, C_U2_EQ16, C_EXACT, C_CLIP, C_MARGIN = range(8)
-C_PPF = 8
-C_UMAX = C_PPF + 3 * _PPF_LEN  # actuator limit after the funnels (0: none)
+#: The controller's keys ``controller.<key>``, in packed order: gains and
+#: options (``u2_form``: 1 for ``"eq16"``; ``transform``: 1 for ``"exact"``;
+#: ``on_breach``: 1 for ``"clip"``), the three funnels (eight numbers each,
+#: in a row) and the actuator limit (None: 0, none).
+PROPOSED = PackedLayout(("k1", "k2", "k3", "theta", "u2_form", "transform", "on_breach",
+                         "clip_margin", "ppf1", "ppf2", "ppf3", "u_max"),
+                        widths={"ppf1": _PPF_LEN, "ppf2": _PPF_LEN, "ppf3": _PPF_LEN})
+C_K1, C_K2, C_K3, C_THETA, C_U2_EQ16, C_EXACT, C_CLIP, C_MARGIN = (
+    PROPOSED.offset(k) for k in PROPOSED.keys[:8])
+C_PPF = PROPOSED.offset("ppf1")  # funnel i (0-based) at C_PPF + 8 i
+C_UMAX = PROPOSED.offset("u_max")
+_CODES = {"u2_form": lambda v: 1.0 if v == "eq16" else 0.0,
+          "transform": lambda v: 1.0 if v == "exact" else 0.0,
+          "on_breach": lambda v: 1.0 if v == "clip" else 0.0,
+          "u_max": lambda v: v or 0.0}
 
 
 def proposed_params(p: ControllerParams, theta: float,
@@ -49,36 +61,26 @@ def proposed_params(p: ControllerParams, theta: float,
         :math:`1/m_s` the controller uses (nominal mass, not necessarily the
         plant's).
     """
-    out = {f"{prefix}.k1": p.k1, f"{prefix}.k2": p.k2, f"{prefix}.k3": p.k3,
-           f"{prefix}.theta": theta, f"{prefix}.u2_form": p.u2_form,
-           f"{prefix}.transform": p.transform, f"{prefix}.on_breach": p.on_breach,
-           f"{prefix}.clip_margin": p.clip_margin, f"{prefix}.u_max": p.u_max}
+    values = {"k1": p.k1, "k2": p.k2, "k3": p.k3, "theta": theta, "u2_form": p.u2_form,
+              "transform": p.transform, "on_breach": p.on_breach,
+              "clip_margin": p.clip_margin, "u_max": p.u_max}
     for i, f in enumerate(p.ppfs(), start=1):
-        out[f"{prefix}.ppf{i}"] = f.upper() + f.lower() + (f.delta_L, f.delta_U)
-    return out
+        values[f"ppf{i}"] = f.upper() + f.lower() + (f.delta_L, f.delta_U)
+    return PROPOSED.keyed(prefix, values)
 
 
 def pack_proposed(params: Mapping, prefix: str = "controller") -> np.ndarray:
-    """Packed parameter vector read from a python-control ``params`` dict."""
-    g = lambda k: params[f"{prefix}.{k}"]  # noqa: E731
-    head = [g("k1"), g("k2"), g("k3"), g("theta"),
-            1.0 if g("u2_form") == "eq16" else 0.0,
-            1.0 if g("transform") == "exact" else 0.0,
-            1.0 if g("on_breach") == "clip" else 0.0,
-            g("clip_margin")]
-    for i in (1, 2, 3):
-        head.extend(g(f"ppf{i}"))
-    head.append(g("u_max") or 0.0)
-    return np.array(head, dtype=float)
+    """Packed parameter vector (:data:`PROPOSED`) read from a python-control ``params`` dict."""
+    return PROPOSED.pack(params, prefix, codes=_CODES)
 
 
 @jit
 def _funnel_xi(t, e, p, i):
     """Normalised error of funnel ``i`` (0-based) and its bounds."""
     b = C_PPF + _PPF_LEN * i
-    ru = performance(t, p[b], p[b + 1], p[b + 2])
-    rl = performance(t, p[b + 3], p[b + 4], p[b + 5])
-    return normalized_error(e, ru, rl), p[b + 6], p[b + 7]
+    ru = performance(t, p[b + _RU0], p[b + _RUINF], p[b + _LU])
+    rl = performance(t, p[b + _RL0], p[b + _RLINF], p[b + _LL])
+    return normalized_error(e, ru, rl), p[b + _DL], p[b + _DU]
 
 
 @jit
