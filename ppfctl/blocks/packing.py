@@ -110,18 +110,36 @@ class PackedLayout:
             A key's value has the wrong number of numbers.
         """
         codes = codes or {}
-        parts = []
-        for key in self.keys:
-            name = f"{prefix}.{key}"
-            w = self.widths[key]
-            if name not in params and key in self.optional:
-                parts.append(np.zeros(w))
-                continue
-            v = params[name]
-            v = np.asarray(codes[key](v) if key in codes else v, dtype=float).ravel()
-            if w is not None and v.size != w:
-                raise ValueError(f"{name} has {v.size} numbers: must have {w}")
-            parts.append(v)
         derived = derived or {}
-        parts.append(np.array([derived[d] for d in self.derived], dtype=float))
-        return np.concatenate(parts)
+        if self.size is None:  # arrays of the run's length: joined as arrays
+            parts = [np.asarray(self._value(params, prefix, k, codes), dtype=float).ravel()
+                     for k in self.keys]
+            parts.append(np.array([derived[d] for d in self.derived], dtype=float))
+            return np.concatenate(parts)
+        # a list of floats made into one array: the python-control blocks pack
+        # at every evaluation of the diagram
+        out: list = []
+        for key in self.keys:
+            v = self._value(params, prefix, key, codes)
+            if self.widths[key] == 1:
+                out.append(v)
+            else:
+                out.extend(v)
+        out.extend(derived[d] for d in self.derived)
+        return np.array(out, dtype=float)
+
+    def _value(self, params: Mapping, prefix: str, key: str, codes: Mapping):
+        """The (coded) value of one key, its width checked."""
+        name = f"{prefix}.{key}"
+        w = self.widths[key]
+        if name not in params and key in self.optional:
+            return 0.0 if w == 1 else np.zeros(w)
+        v = params[name]
+        if key in codes:
+            v = codes[key](v)
+        if w is None:
+            return v
+        seq = isinstance(v, (tuple, list, np.ndarray))
+        if seq != (w > 1) or (seq and len(v) != w):
+            raise ValueError(f"{name} has {len(v) if seq else 1} numbers: must have {w}")
+        return v

@@ -385,11 +385,6 @@ _ROAD_OUTPUT_FUNCS = {"bump": bump_road_output, "sine": sine_road_output,
                       "file": table_road_output}
 
 
-def _static(func, pack, name, inputs, outputs, params):
-    return make_block(None, func, pack, name=name, inputs=inputs, outputs=outputs,
-                      params=params)
-
-
 def road_acceleration_block(road, duration: float) -> control.NonlinearIOSystem:
     """Static block ``road_acc``: input ``zr_dot``, output ``zr_ddot`` (:func:`road_acceleration`).
 
@@ -401,8 +396,9 @@ def road_acceleration_block(road, duration: float) -> control.NonlinearIOSystem:
         raise ValueError("road.kind = 'file' is invalid for the road acceleration: "
                          "must be 'random', 'bump' or 'sine'")
     params = {k: v for k, v in road_params(road, duration).items() if k.startswith("road.")}
-    return _static(road_acceleration_output, pack_road_acceleration, "road_acc",
-                   ("zr_dot",), ("zr_ddot",), {"road_acc.kind": road.kind} | params)
+    return make_block(None, road_acceleration_output, pack_road_acceleration,
+                      name="road_acc", inputs=("zr_dot",), outputs=("zr_ddot",),
+                      params={"road_acc.kind": road.kind} | params)
 
 
 def road_blocks(road, duration: float) -> list:
@@ -429,10 +425,12 @@ def road_blocks(road, duration: float) -> list:
         filt = make_block(random_road_update, random_road_output, pack, name="road",
                           inputs=("omega",), outputs=ROAD_OUTPUTS, states=("zr",),
                           params=own)
-        noise = _static(held_noise_output, pack_noise, "noise", 0, ("omega",),
-                        {k: v for k, v in params.items() if k.startswith("noise.")})
+        noise = make_block(None, held_noise_output, pack_noise, name="noise", inputs=0,
+                           outputs=("omega",),
+                           params={k: v for k, v in params.items() if k.startswith("noise.")})
         return [filt, noise]
-    return [_static(_ROAD_OUTPUT_FUNCS[road.kind], pack, "road", 0, ROAD_OUTPUTS, own)]
+    return [make_block(None, _ROAD_OUTPUT_FUNCS[road.kind], pack, name="road", inputs=0,
+                       outputs=ROAD_OUTPUTS, params=own)]
 
 
 def disturbance_params(dist: Disturbance, m_s: float) -> dict:
@@ -447,8 +445,8 @@ def disturbance_block(dist: Disturbance | None = None, m_s: float = 240.0
                       ) -> control.NonlinearIOSystem:
     """Table 5's disturbance as a static block with output ``w`` [m/s^2]."""
     dist = Disturbance(enabled=True) if dist is None else dist
-    return _static(disturbance_output, pack_disturbance, "disturbance", 0, ("w",),
-                   disturbance_params(dist, m_s))
+    return make_block(None, disturbance_output, pack_disturbance, name="disturbance",
+                      inputs=0, outputs=("w",), params=disturbance_params(dist, m_s))
 
 
 def road_profile(road, t: np.ndarray, duration: float | None = None) -> np.ndarray:
