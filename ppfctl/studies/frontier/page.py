@@ -55,7 +55,12 @@ def docs_page(table: Sequence[dict], figures: Mapping[float, str], study: Mappin
         "acceleration against RMS dynamic tyre load over a sweep of LQR weightings of "
         "the linearised car, stationary, with RMS deflection and force held within "
         "limits. The front is the linearised car's stationary optimum over state "
-        "feedbacks; the runs are the nonlinear car's, from rest. `NAME@PRESET` is a "
+        "feedbacks; the runs are the nonlinear car's, from rest. A controller can lie "
+        "below it (a distance under 1): the default front feeds back the four plant "
+        "states only, so a dynamic controller (a reference model, an adaptation, an "
+        "estimate of the road) is not bound by it, and 50 s from rest scatter by a few "
+        "per cent from seed to seed; `--front-measured full` (the road height fed back "
+        "too) gives the bound over linear controllers. `NAME@PRESET` is a "
         "controller with a parameter set "
         "(`proposed@tuned`: the shipped `tuned` preset; `proposed`: the printed sets).", "",
         "How to read it:", "",
