@@ -160,9 +160,9 @@ def test_bad_input_exits_2_naming_the_value_and_rule(tmp_path, capsys, flags, me
 
 
 def test_default_controllers_are_the_comparison():
-    assert DEFAULT_CONTROLLERS[0] == "passive" and len(DEFAULT_CONTROLLERS) == 10
-    assert {"skyhook", "groundhook", "hybrid", "lqr", "lqr-cancel", "fac", "proposed",
-            "proposed@tuned"} <= set(DEFAULT_CONTROLLERS)
+    assert DEFAULT_CONTROLLERS[0] == "passive" and len(DEFAULT_CONTROLLERS) == 12
+    assert {"skyhook", "groundhook", "hybrid", "lqr", "lqr-cancel", "fac", "fac-ppf", "proposed",
+            "proposed@tuned", "proposed@tuned95", "ppf-h2@ppfh2"} == set(DEFAULT_CONTROLLERS[1:])
 
 
 def test_a_users_controller_and_a_preset(tmp_path):

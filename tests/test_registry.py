@@ -116,8 +116,10 @@ def test_user_funnel_signal_stops_the_run():
 
 
 def test_builtins_are_registered_specs():
-    assert set(controller_names()) == {"passive", "proposed", "fac", "fac-ppf", "skyhook",
-                                       "groundhook", "hybrid", "lqr", "lqr-cancel", "ppf-h2"}
+    # a subset: other tests of the session register a user's controllers too
+    assert {"passive", "proposed", "fac", "fac-ppf", "skyhook", "groundhook", "hybrid", "lqr",
+            "lqr-cancel", "ppf-h2"} <= set(controller_names())
+    assert "held" not in controller_names() and "held" in controller_names(include_internal=True)
     assert get_controller("proposed").stiff and not get_controller("passive").stiff
     assert get_controller("fac-ppf").funnels == ("xi1",)
     assert resolve_controller("fac") is get_controller("fac")
