@@ -3,9 +3,9 @@
 A block's python-control ``params`` are named keys (``"road.amplitude"``,
 ``"plant.m_s"``, ...); its compiled kernels read one float vector. A
 :class:`PackedLayout` states the order once: the vector holds the block's keys
-in the order of :attr:`PackedLayout.keys` (an option string coded as a float,
+in the order of ``PackedLayout.keys`` (an option string coded as a float,
 a funnel's eight numbers in a row), then the quantities derived from them
-(:attr:`PackedLayout.derived`). The kernels' indices are
+(``PackedLayout.derived``). The kernels' indices are
 :meth:`PackedLayout.offset` of a label, taken at import time (numba freezes
 them as constants), so the key a python-control user overrides and the entry
 the compiled engine reads cannot drift apart.
@@ -80,7 +80,7 @@ class PackedLayout:
         return self._offsets[label]
 
     def keyed(self, prefix: str, values: Mapping[str, Any]) -> dict:
-        """The block's ``params``: ``{prefix.key: values[key]}`` in :attr:`keys`' order
+        """The block's ``params``: ``{prefix.key: values[key]}`` in ``keys``' order
         (an optional key missing from `values` is left out)."""
         return {f"{prefix}.{k}": values[k] for k in self.keys
                 if k in values or k not in self.optional}
@@ -100,7 +100,7 @@ class PackedLayout:
             Per key, the function that turns its value into numbers (an
             option string into its float code).
         derived : mapping, optional
-            The value of each :attr:`derived` label.
+            The value of each ``derived`` label.
 
         Raises
         ------

@@ -30,7 +30,7 @@ __all__ = ["FAC", "fac_params", "pack_fac", "fac_nstates", "fac_basis", "fac_fun
 #: FLS input choices of :class:`~ppfctl.params.model.FACParams` (packed codes).
 FLS_INPUTS = {"tracking": 0.0, "suspension": 1.0}
 #: The FAC's keys ``<prefix>.<key>``, in packed order: gains, the fuzzy logic
-#: system and its inputs (:data:`FLS_INPUTS`), the force limit (None: 0,
+#: system and its inputs (``FLS_INPUTS``), the force limit (None: 0,
 #: none), then the PPF of eq. (42) that only the FAC with PPF has (the funnel's
 #: eight numbers, ``on_breach``: 1 for ``"clip"``, the clip margin; zeros
 #: without), and derived from them ``ppf_on``, 1 when the funnel is there.

@@ -194,7 +194,7 @@ class RunCache:
         """The :class:`RunRecord` of :func:`~ppfctl.simulation.simulate.simulate` with these arguments.
 
         The cache's `params` apply, under `overrides`, to a controller whose
-        block parameters hold their keys (:func:`_reads`: the proposed
+        block parameters hold their keys (``_reads``: the proposed
         controller's for a ``--params`` set); `signals` are kept in the record; `duration` overrides
         the cache's; a `timed` run of a plan runs alone (:meth:`fetch_planned`).
         """

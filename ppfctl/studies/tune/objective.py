@@ -210,10 +210,10 @@ class TuneProblem:
     metric : {"rms_acc", "rms_acc_wk"}
         RMS sprung acceleration (eq. 57) or ISO 2631 weighted :math:`a_w`.
     limits : Limits
-    space : SearchSpace, ParameterSpace or mapping
-        The proposed controller's gains and funnels (:class:`SearchSpace`,
+    space : ppfctl.studies.tune.space.SearchSpace, ppfctl.studies.tune.space.ParameterSpace or mapping
+        The proposed controller's gains and funnels (:class:`~ppfctl.studies.tune.space.SearchSpace`,
         the default), or bounds on the named parameters of `controller`'s
-        spec (:class:`ParameterSpace`, or a mapping ``name -> (low, high[,
+        spec (:class:`~ppfctl.studies.tune.space.ParameterSpace`, or a mapping ``name -> (low, high[,
         scale])`` made into one).
     controller : str or ControllerSpec
         A registered name or a spec (default :data:`DEFAULT_CONTROLLER`).

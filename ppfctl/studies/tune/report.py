@@ -5,7 +5,7 @@ The comparison puts the tuned set beside the tuned controller's own set
 before tuning (keyed ``"paper"``: the printed set for the proposed
 controller, the spec's defaults for another), the reference the objective
 divides by (:data:`~ppfctl.studies.tune.objective.REFERENCE`) and the paper's
-comparator (:data:`COMPARED`).
+comparator (``COMPARED``).
 """
 from __future__ import annotations
 

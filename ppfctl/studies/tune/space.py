@@ -216,7 +216,7 @@ class ParameterSpace:
     bounds : mapping of str to (low, high) or (low, high, scale)
         Searched parameters, keys ``controller.<name>`` (the prefix may be
         left out) of the controller's
-        :attr:`~ppfctl.loop.registry.ControllerSpec.parameters`; `scale` is
+        ``ppfctl.loop.registry.ControllerSpec.parameters``; `scale` is
         ``"linear"`` (default) or ``"log"`` (searched on log10, needs low > 0).
     fixed : mapping of str to float
         Parameters held at a value other than the spec's default.
