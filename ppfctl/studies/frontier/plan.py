@@ -18,10 +18,8 @@ from . import DEFAULT_SEEDS, DEFAULT_SPEEDS
 
 __all__ = ["FrontierStudy", "parse_controller", "COLUMNS"]
 
-_ROW_METRICS = RESULT_METRICS
-
 #: Columns of the log ``results.csv`` of a study.
-COLUMNS = ("run_id", "controller", "speed_kmh", "seed") + _ROW_METRICS
+COLUMNS = ("run_id", "controller", "speed_kmh", "seed") + RESULT_METRICS
 
 
 def parse_controller(text: str) -> tuple[str, str, dict]:
@@ -224,7 +222,7 @@ class FrontierStudy:
 def _study_run(spec: dict) -> dict:
     """One run's row of ``results.csv``: :func:`~ppfctl.studies.sweep.run_one`'s, labelled."""
     row = run_one(spec)
-    out = {k: row[k] for k in _ROW_METRICS}
+    out = {k: row[k] for k in RESULT_METRICS}
     out.update(run_id=spec["run_id"], controller=spec["label"], speed_kmh=spec["speed_kmh"],
                seed=spec["seed"])
     return out
