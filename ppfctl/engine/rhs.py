@@ -104,14 +104,26 @@ if JIT_ENABLED:
     from numba.extending import overload as _overload
 
     @_intrinsic
-    def _data(typingctx, arr):
-        """The data pointer of a float64 array, read from its struct: unlike
-        ``arr.ctypes`` it takes no reference (two atomic updates per array
-        and call, measured at 3x a simple loop's time)."""
-        sig = _types.CPointer(_types.float64)(arr)
+    def _c_call(typingctx, fn, t, X, work, pc, out):
+        """Call first-class function ``fn`` (a :func:`~numba.cfunc` of
+        :data:`~ppfctl.loop.userkernels.SIGNATURE`) at its C address with the
+        arrays' data pointers. numba's own call of a first-class function
+        also compiles a call through the numba calling convention and a
+        fallback that looks the address up under the GIL, both of which can
+        raise: the functions the call is inlined into would then keep the
+        reference counts of all their arrays (measured at 3x the passive
+        loop's time); a C callback cannot raise. The data pointers are read
+        from the arrays' structs: unlike ``arr.ctypes`` that takes no
+        reference."""
+        sig = _types.void(fn, t, X, work, pc, out)
 
         def codegen(context, builder, signature, args):
-            return context.make_array(signature.args[0])(context, builder, args[0]).data
+            addr = builder.extract_value(args[0], 0)  # the cfunc's C address
+            ptrs = [context.make_array(a)(context, builder, v).data
+                    for a, v in zip(signature.args[2:], args[2:])]
+            fnptr = builder.bitcast(addr, context.get_value_type(signature.args[0].ftype))
+            builder.call(fnptr, [args[1]] + ptrs)
+            return context.get_dummy_value()
         return sig, codegen
 
     @_overload(_builtin_full, inline="always")
@@ -124,7 +136,7 @@ if JIT_ENABLED:
     def _callback_typed(full, i, t, X, work, pc, out):
         if isinstance(full, _types.BaseTuple):
             def call(full, i, t, X, work, pc, out):
-                full[i](t, _data(X), _data(work), _data(pc), _data(out))
+                _c_call(full[i], t, X, work, pc, out)
             return call
         return lambda full, i, t, X, work, pc, out: None
 
