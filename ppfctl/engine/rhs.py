@@ -86,6 +86,19 @@ def _builtin_full(full):
     return full is not None and not isinstance(full, tuple)
 
 
+def _user_full(full):
+    """True for a user's callbacks, whose loop has no other controller
+    (:func:`ppfctl.engine.driver.integrate` takes callbacks only for the
+    kernel ``"user"``).
+
+    The choice is made on the type, not on the kernel code: a branch on the
+    code left the built-ins' kernels in the user's loop, with the arrays
+    read for the last time in each of its branches, which kept their
+    reference counts (54 increments and as many decrements per dopri5 step,
+    counted in the compiled code; 1.5x the user's loop's time)."""
+    return isinstance(full, tuple)
+
+
 def _callback(full, i, t, X, work, pc, out):
     """Call callback ``full[i]`` of a user's kernels (:mod:`ppfctl.loop.userkernels`)
     on the arrays; nothing when ``full`` is :data:`~ppfctl.engine.contract.COMMON` or :data:`~ppfctl.engine.contract.FULL`.
@@ -131,6 +144,12 @@ if JIT_ENABLED:
         if isinstance(full, (_types.NoneType, _types.BaseTuple)):
             return lambda full: False
         return lambda full: True
+
+    @_overload(_user_full, inline="always")
+    def _user_full_typed(full):
+        if isinstance(full, _types.BaseTuple):
+            return lambda full: True
+        return lambda full: False
 
     @_overload(_callback, inline="always")
     def _callback_typed(full, i, t, X, work, pc, out):
@@ -180,6 +199,9 @@ def _force(t, X, zr, zr_dot, w, road_kind, ctrl_kind, pc, work, full):
     ``full`` is :data:`~ppfctl.engine.contract.COMMON`, :data:`~ppfctl.engine.contract.FULL`, or a user's ``(update, output)``
     callbacks, which compile the FULL code as well.
     """
+    if full is not None:  # FULL
+        if _user_full(full):
+            return _user_outputs(t, X, zr, zr_dot, w, pc, work, full)
     if ctrl_kind == 1:
         return proposed_law(t, X, pc)[0]
     if ctrl_kind == 3:
@@ -187,8 +209,6 @@ def _force(t, X, zr, zr_dot, w, road_kind, ctrl_kind, pc, work, full):
     if full is not None:  # FULL
         if _builtin_full(full) and ctrl_kind == 2:
             return _fac_force(t, X, road_kind, pc, work)
-        if ctrl_kind == _USER:
-            return _user_outputs(t, X, zr, zr_dot, w, pc, work, full)
     return 0.0
 
 
@@ -197,11 +217,11 @@ def _controller_rates(dX, t, X, road_kind, ctrl_kind, pc, work, full):
     """The controller's state rates into ``dX`` (the FAC's weights; a user's
     controller's states, its measurements still in ``work`` from :func:`_force`)."""
     if full is not None:  # FULL
-        if _builtin_full(full) and ctrl_kind == 2:
+        if _user_full(full):
+            _callback(full, 0, t, X, work, pc, dX)
+        elif _builtin_full(full) and ctrl_kind == 2:
             nc = _n_ctrl(X, road_kind)
             fac_update_into(dX[X_CONTROLLER:X_CONTROLLER + nc], t, X[X_CONTROLLER:X_CONTROLLER + nc], X, pc, work[:nc])
-        if ctrl_kind == _USER:
-            _callback(full, 0, t, X, work, pc, dX)
 
 
 @jit
