@@ -92,6 +92,19 @@ def _builtin_full(full):
     return full is not None and not isinstance(full, tuple)
 
 
+def _user_full(full):
+    """True for a user's callbacks, whose loop has no other controller
+    (:func:`ppfctl.engine.driver.integrate` takes callbacks only for the
+    kernel ``"user"``).
+
+    The choice is made on the type, not on the kernel code: a branch on the
+    code left the built-ins' kernels in the user's loop, with the arrays
+    read for the last time in each of its branches, which kept their
+    reference counts (54 increments and as many decrements per dopri5 step,
+    counted in the compiled code; 1.5x the user's loop's time)."""
+    return isinstance(full, tuple)
+
+
 def _callback(full, i, t, X, work, pc, out):
     """Call callback ``full[i]`` of a user's kernels (:mod:`ppfctl.loop.userkernels`)
     on the arrays; nothing when ``full`` is :data:`~ppfctl.engine.contract.COMMON` or :data:`~ppfctl.engine.contract.FULL`.
@@ -110,14 +123,26 @@ if JIT_ENABLED:
     from numba.extending import overload as _overload
 
     @_intrinsic
-    def _data(typingctx, arr):
-        """The data pointer of a float64 array, read from its struct: unlike
-        ``arr.ctypes`` it takes no reference (two atomic updates per array
-        and call, measured at 3x a simple loop's time)."""
-        sig = _types.CPointer(_types.float64)(arr)
+    def _c_call(typingctx, fn, t, X, work, pc, out):
+        """Call first-class function ``fn`` (a :func:`~numba.cfunc` of
+        :data:`~ppfctl.loop.userkernels.SIGNATURE`) at its C address with the
+        arrays' data pointers. numba's own call of a first-class function
+        also compiles a call through the numba calling convention and a
+        fallback that looks the address up under the GIL, both of which can
+        raise: the functions the call is inlined into would then keep the
+        reference counts of all their arrays (measured at 3x the passive
+        loop's time); a C callback cannot raise. The data pointers are read
+        from the arrays' structs: unlike ``arr.ctypes`` that takes no
+        reference."""
+        sig = _types.void(fn, t, X, work, pc, out)
 
         def codegen(context, builder, signature, args):
-            return context.make_array(signature.args[0])(context, builder, args[0]).data
+            addr = builder.extract_value(args[0], 0)  # the cfunc's C address
+            ptrs = [context.make_array(a)(context, builder, v).data
+                    for a, v in zip(signature.args[2:], args[2:])]
+            fnptr = builder.bitcast(addr, context.get_value_type(signature.args[0].ftype))
+            builder.call(fnptr, [args[1]] + ptrs)
+            return context.get_dummy_value()
         return sig, codegen
 
     @_overload(_builtin_full, inline="always")
@@ -126,11 +151,17 @@ if JIT_ENABLED:
             return lambda full: False
         return lambda full: True
 
+    @_overload(_user_full, inline="always")
+    def _user_full_typed(full):
+        if isinstance(full, _types.BaseTuple):
+            return lambda full: True
+        return lambda full: False
+
     @_overload(_callback, inline="always")
     def _callback_typed(full, i, t, X, work, pc, out):
         if isinstance(full, _types.BaseTuple):
             def call(full, i, t, X, work, pc, out):
-                full[i](t, _data(X), _data(work), _data(pc), _data(out))
+                _c_call(full[i], t, X, work, pc, out)
             return call
         return lambda full, i, t, X, work, pc, out: None
 
@@ -174,6 +205,9 @@ def _force(t, X, zr, zr_dot, w, road_kind, ctrl_kind, pc, work, full):
     ``full`` is :data:`~ppfctl.engine.contract.COMMON`, :data:`~ppfctl.engine.contract.FULL`, or a user's ``(update, output)``
     callbacks, which compile the FULL code as well.
     """
+    if full is not None:  # FULL
+        if _user_full(full):
+            return _user_outputs(t, X, zr, zr_dot, w, pc, work, full)
     if ctrl_kind == _PROPOSED:
         return proposed_law(t, X, pc)[0]
     if ctrl_kind == _HELD:
@@ -181,8 +215,6 @@ def _force(t, X, zr, zr_dot, w, road_kind, ctrl_kind, pc, work, full):
     if full is not None:  # FULL
         if _builtin_full(full) and ctrl_kind == _FAC:
             return _fac_force(t, X, road_kind, pc, work)
-        if ctrl_kind == _USER:
-            return _user_outputs(t, X, zr, zr_dot, w, pc, work, full)
     return 0.0
 
 
@@ -191,11 +223,11 @@ def _controller_rates(dX, t, X, road_kind, ctrl_kind, pc, work, full):
     """The controller's state rates into ``dX`` (the FAC's weights; a user's
     controller's states, its measurements still in ``work`` from :func:`_force`)."""
     if full is not None:  # FULL
-        if _builtin_full(full) and ctrl_kind == _FAC:
+        if _user_full(full):
+            _callback(full, 0, t, X, work, pc, dX)
+        elif _builtin_full(full) and ctrl_kind == _FAC:
             nc = _n_ctrl(X, road_kind)
             fac_update_into(dX[X_CONTROLLER:X_CONTROLLER + nc], t, X[X_CONTROLLER:X_CONTROLLER + nc], X, pc, work[:nc])
-        if ctrl_kind == _USER:
-            _callback(full, 0, t, X, work, pc, dX)
 
 
 @jit
