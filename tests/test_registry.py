@@ -106,13 +106,65 @@ def test_users_controller_in_a_sampled_run():
 def test_user_funnel_signal_stops_the_run():
     def out(t, x, u, p):
         return (0.0, u[0] / p[0])
-    spec = ControllerSpec("watch", ("u", "r"), ("x1",), output=out, funnels=("r",),
+    spec = ControllerSpec("watch", ("u", "r"), ("zr",), output=out, funnels=("r",),
                           parameters={"bound": 1e-3})
     r = ppfctl.simulate("bump", spec, duration=1.0)
     assert not r.completed
     assert r.funnel_breach["signal"] == "r"
+    assert r.funnel_breach["time"] > 0.0
+    assert "r reached its wall" in r.message
     assert np.all(np.abs(r.outputs["r"]) < 1.0)
-    assert r.worst_funnel_ratio < 1.0
+    # as the built-ins': the largest ratio over the run, the breaching one
+    assert r.worst_funnel_ratio >= 1.0
+    # the road is 1 mm high at the breach (the step's end: within a step)
+    assert abs(r.outputs["zr"][-1]) < 1e-3
+
+
+def test_user_funnel_at_the_start_simulates_nothing():
+    spec = ControllerSpec("watch", ("u", "r"), ("x1",),
+                          output=lambda t, x, u, p: (0.0, u[0] / p[0]), funnels=("r",),
+                          parameters={"bound": 1e-3})
+    r = ppfctl.simulate("bump", spec, duration=1.0)
+    assert not r.completed and r.time.size == 0
+    assert r.funnel_breach == {"signal": "r", "time": 0.0}
+    assert "r(0) is at or beyond its wall" in r.message
+
+
+def _clock(t, x, u, p):
+    return (0.0, 0.5 * t / p[0], -t / p[0])
+
+
+@pytest.mark.parametrize("engine", ["default", "control"])
+def test_user_funnel_breach_between_output_instants(engine):
+    """A wall crossed between two output instants (t = 0.3 s, samples every
+    0.25 s) is found where it is crossed, not at the next sample: the
+    compiled engine tests the funnels after every step, python-control's
+    path with a terminal event. The second of two funnels breaches first."""
+    spec = ControllerSpec("clock", ("u", "slow", "fast"), ("x1",), output=_clock,
+                          funnels=("slow", "fast"), parameters={"t_wall": 0.3})
+    r = ppfctl.simulate("bump", spec, duration=1.0, output_dt=0.25, engine=engine)
+    assert not r.completed
+    assert r.funnel_breach["signal"] == "fast"
+    t_b = r.funnel_breach["time"]
+    if engine == "default":  # at the end of the step that crossed it
+        assert 0.3 <= t_b < 0.32
+    else:  # at the event's root
+        assert abs(t_b - 0.3) < 1e-6
+    assert r.time[-1] <= 0.25 + 1e-12
+    assert "fast reached its wall" in r.message
+
+
+def test_user_funnel_breach_in_a_sampled_run():
+    """A sampled run tests a user's funnel outputs at each sample, as the
+    controller computed them, and stops before applying the command."""
+    spec = ControllerSpec("clock", ("u", "slow", "fast"), ("x1",), output=_clock,
+                          funnels=("slow", "fast"), parameters={"t_wall": 0.3})
+    r = ppfctl.simulate("bump", spec, duration=1.0, overrides={"actuator.period": 0.01})
+    assert not r.completed
+    assert r.funnel_breach["signal"] == "fast"
+    assert 0.3 - 1e-9 <= r.funnel_breach["time"] <= 0.31 + 1e-9
+    assert r.stats["samples"] in (30, 31)
+    assert r.worst_funnel_ratio >= 1.0
 
 
 def test_builtins_are_registered_specs():

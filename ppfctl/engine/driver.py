@@ -41,7 +41,7 @@ from .common import _copy, _finite
 from .contract import BREACH, COMMON, FULL, MAX_STEPS, NONFINITE, OK, STEP_UNDERFLOW
 from .explicit import _dopri5_step, _fixed_step, _hermite_into
 from .radau import _radau_attempt, _radau_start, _radau_work
-from .rhs import _FAC, _FILE_ROAD, _funnel_ratio, _work_len, rhs_into, sample_outputs
+from .rhs import _FAC, _FILE_ROAD, _work_len, rhs_into, sample_outputs, step_funnel_ratio
 from .rosenbrock import _ros23_step
 
 __all__ = ["Integration", "integrate", "load_integrate"]
@@ -221,7 +221,7 @@ def _integrate(full, method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_
     breach_t = math.nan
     breach_step = 0
     counters = np.zeros(3, dtype=np.int64)
-    worst, idx = _funnel_ratio(t, X, kinds, pc, full)
+    worst, idx = step_funnel_ratio(t, X, seg_omega[0], kinds, pc, pw, pd, work, full)
     if worst >= 1.0:
         # Theorem 1's initial condition fails
         breach_t = t
@@ -297,7 +297,7 @@ def _integrate(full, method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_
                         _hermite_into(xs, t_prev, X_prev, f_prev, t, X, f, t_out[k])
                         _record(T, XS, OM, k, t_out[k], xs, om)
                     k += 1
-                r, idx = _funnel_ratio(t, X, kinds, pc, full)
+                r, idx = step_funnel_ratio(t, X, om, kinds, pc, pw, pd, work, full)
                 if r > worst:
                     worst = r
                 if r >= 1.0 and breach_step == 0:
@@ -317,7 +317,7 @@ def _integrate(full, method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_
                 else:
                     h = hs * max(0.1, 0.9 * (1.0 / err) ** (1.0 / order))
                 if fixed or h < 1e-13 * max(1.0, abs(t)):
-                    r, idx = _funnel_ratio(t, X, kinds, pc, full)
+                    r, idx = step_funnel_ratio(t, X, om, kinds, pc, pw, pd, work, full)
                     status = NONFINITE if fixed else STEP_UNDERFLOW
                     step_index = idx
                     t_event = t

@@ -26,6 +26,8 @@ outputs) are taken from the blocks' labels, the order of
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..blocks.controllers.common import FUNNEL
@@ -40,10 +42,10 @@ from ..blocks.roads import (bump_road, disturbance, random_road_rate, road_accel
 from ..jit import jit
 from ..blocks.signals import ROAD_KINDS
 from ..loop.layout import KERNELS, X_CONTROLLER, X_REFERENCE, Y_CONTROLLER, Y_REFERENCE
-from ..loop.userkernels import JIT_ENABLED, U_HEAD, U_NU, U_NY
+from ..loop.userkernels import JIT_ENABLED, U_HEAD, U_NF, U_NP, U_NU, U_NY
 from .contract import FULL
 
-__all__ = ["rhs", "rhs_into", "sample_outputs", "funnel_ratio"]
+__all__ = ["rhs", "rhs_into", "sample_outputs", "funnel_ratio", "step_funnel_ratio"]
 
 
 _USER = KERNELS["user"]
@@ -390,6 +392,40 @@ def _funnel_ratio(t, X, kinds, pc, full):
         if _builtin_full(full) and ctrl_kind == _FAC:
             return _fac_funnel_ratio(t, X, pc)
     return 0.0, 0
+
+
+@jit(inline=True)
+def _user_funnel_ratio(t, X, omega, road_kind, pc, pw, pd, work, full):
+    """``(r, i)`` of a user's funnel outputs: the largest ``|value|`` and its
+    1-based place in the spec's funnels, the first at or beyond 1 if there
+    is one (NaN counts as inf); ``(0, 0)`` without funnels."""
+    n_f = int(pc[U_NF])
+    if n_f == 0:
+        return 0.0, 0
+    n_u = int(pc[U_NU])
+    zr, zr_dot = _road(t, X, omega, road_kind, pw, full)
+    _user_outputs(t, X, zr, zr_dot, disturbance(t, pd), pc, work, full)
+    base = U_HEAD + n_u + int(pc[U_NP])
+    worst = 0.0
+    idx = 1
+    for i in range(n_f):
+        v = abs(work[n_u + int(pc[base + i])])
+        if not v < 1.0:
+            return (v if v == v else math.inf), i + 1
+        if v > worst:
+            worst = v
+            idx = i + 1
+    return worst, idx
+
+
+@jit(inline=True)
+def step_funnel_ratio(t, X, omega, kinds, pc, pw, pd, work, full):
+    """:func:`funnel_ratio` of the loop's state, for the integrator's test
+    after each step: a user's funnel outputs are evaluated through its
+    callbacks (``work`` is overwritten), the built-ins' by their kernels."""
+    if _user_full(full):
+        return _user_funnel_ratio(t, X, omega, kinds[0], pc, pw, pd, work, full)
+    return _funnel_ratio(t, X, kinds, pc, full)
 
 
 @jit

@@ -108,8 +108,9 @@ class ControllerSpec:
     funnels : tuple of str
         Outputs that a breach detector watches. A user's are normalised
         errors relative to their wall (a breach is ``|value| >= 1``), checked
-        at the output instants; the built-ins' are checked by their compiled
-        funnel test.
+        by the compiled engine after every accepted step and at the output
+        instants, and by ``engine="control"`` with a terminal event; the
+        built-ins' are checked by their compiled funnel test.
     stiff : bool
         ``method="auto"`` integrates the loop with Radau IIA (else dopri5).
     verifications : tuple of str
@@ -211,7 +212,10 @@ class ControllerSpec:
             _bad(n, f"it has states {states!r} but no update kernel")
         x = np.zeros(len(states))
         u = np.zeros(len(self.measurements))
-        p = np.zeros(len(self.parameters) + len(self.designed))
+        # the parameters' defaults (the designed ones are not known yet): a
+        # kernel that divides by a parameter is not failed for a zero one
+        p = np.array([float(v) for v in self.parameters.values()]
+                     + [0.0] * len(self.designed), dtype=float)
         for what, fn, size in (("output", self.output, len(self.outputs)),
                                ("update", self.update, len(states))):
             if fn is None:
@@ -221,8 +225,9 @@ class ControllerSpec:
                 _bad(n, f"the {what} kernel takes {arity} arguments; must take "
                      "(t, x, u, params)")
             try:
-                y = np.atleast_1d(np.asarray(getattr(fn, "py_func", fn)(0.0, x, u, p),
-                                             dtype=float))
+                with np.errstate(all="ignore"):  # only the call and the size are checked
+                    y = np.atleast_1d(np.asarray(getattr(fn, "py_func", fn)(0.0, x, u, p),
+                                                 dtype=float))
             except Exception as exc:  # noqa: BLE001 - any failure is the kernel's
                 _bad(n, f"the {what} kernel fails on zero inputs: {exc!r}")
             if y.size != size:
@@ -266,7 +271,8 @@ class ControllerSpec:
         return pack_user([SIGNAL_CODES[m] for m in self.measurements],
                          len(self.state_names(scenario)), len(self.outputs),
                          len(PLANT_STATES) + len(REFERENCE_OUTPUTS),
-                         self.kernel_params(params))
+                         self.kernel_params(params),
+                         [self.outputs.index(f) for f in self.funnels])
 
     def callbacks(self) -> tuple[tuple | None, float]:
         """The compiled ``(update, output)`` callbacks of a user's kernels (None

@@ -14,6 +14,8 @@ The callback reads its sizes from the head of the packed parameter vector
 (:func:`pack_user`): the number of measurements, states and outputs, where
 the controller's states begin in the loop's state vector, and the
 measurements' signal codes (:data:`ppfctl.loop.closedloop.MEASURABLE`). The
+indices of the funnel outputs close the vector, for the engine's breach
+test after each step. The
 engine gathers the measurements into the first entries of its work vector;
 the output callback writes its outputs after them and the update callback
 writes the rates into the loop's state derivative at the controller's
@@ -28,13 +30,15 @@ import numpy as np
 
 from ..jit import JIT_ENABLED, jit
 
-__all__ = ["U_NU", "U_NX", "U_NY", "U_XOFF", "U_NP", "U_HEAD", "pack_user", "compile_kernels",
+__all__ = ["U_NU", "U_NX", "U_NY", "U_XOFF", "U_NP", "U_NF", "U_HEAD", "pack_user",
+           "compile_kernels",
            "linear_update", "linear_output"]
 
-# head of the packed vector: sizes, the states' offset, then one signal code per
-# measurement, then the parameters
-U_NU, U_NX, U_NY, U_XOFF, U_NP = range(5)
-U_HEAD = 5
+# head of the packed vector: sizes, the states' offset, the number of funnel
+# outputs, then one signal code per measurement, the parameters and the
+# funnel outputs' indices
+U_NU, U_NX, U_NY, U_XOFF, U_NP, U_NF = range(6)
+U_HEAD = 6
 
 if JIT_ENABLED:
     import warnings
@@ -59,8 +63,9 @@ else:  # pragma: no cover - the pure-Python leg passes the arrays themselves
 
 
 def pack_user(codes, n_states: int, n_outputs: int, state_offset: int,
-              params) -> np.ndarray:
-    """The packed vector of a user's controller: head, signal codes, parameters.
+              params, funnels=()) -> np.ndarray:
+    """The packed vector of a user's controller: head, signal codes,
+    parameters, funnel outputs.
 
     Parameters
     ----------
@@ -72,10 +77,13 @@ def pack_user(codes, n_states: int, n_outputs: int, state_offset: int,
         Index of the controller's first state in the loop's state vector.
     params : sequence of float
         The kernel's ``p``.
+    funnels : sequence of int
+        Indices in the output kernel's result of the funnel signals (a
+        breach is ``|value| >= 1``).
     """
-    head = [len(codes), n_states, n_outputs, state_offset, len(params)]
-    return np.array(head + [float(c) for c in codes] + [float(v) for v in params],
-                    dtype=float)
+    head = [len(codes), n_states, n_outputs, state_offset, len(params), len(funnels)]
+    return np.array(head + [float(c) for c in codes] + [float(v) for v in params]
+                    + [float(i) for i in funnels], dtype=float)
 
 
 def _wrap_output(fn: Callable):
@@ -112,7 +120,54 @@ def _no_update(t, Xp, wp, pp, outp):
     """A static controller's update callback: no states, nothing to write."""
 
 
+def _linear_update_cb(t, Xp, wp, pp, outp):
+    """:func:`linear_update` as a callback, written into the loop's derivative
+    in place: the generic wrapper would allocate the kernel's result at every
+    call, which costs a gain or StateSpace controller half the passive loop."""
+    head = carray(pp, U_HEAD)
+    n_u, n_x, off = int(head[U_NU]), int(head[U_NX]), int(head[U_XOFF])
+    p0 = U_HEAD + n_u
+    p = carray(pp, p0 + n_x * n_x + n_x * n_u)[p0:]
+    x = carray(Xp, off + n_x)[off:]
+    u = carray(wp, n_u)
+    out = carray(outp, off + n_x)
+    for i in range(n_x):
+        acc = 0.0
+        for j in range(n_x):
+            acc += p[i * n_x + j] * x[j]
+        b = n_x * n_x + i * n_u
+        for j in range(n_u):
+            acc += p[b + j] * u[j]
+        out[off + i] = acc
+
+
+def _linear_output_cb(t, Xp, wp, pp, outp):
+    """:func:`linear_output` as a callback, written after the measurements in place."""
+    head = carray(pp, U_HEAD)
+    n_u, n_x, n_y, off = int(head[U_NU]), int(head[U_NX]), int(head[U_NY]), int(head[U_XOFF])
+    p0 = U_HEAD + n_u
+    c0 = n_x * n_x + n_x * n_u
+    d0 = c0 + n_y * n_x
+    p = carray(pp, p0 + d0 + n_y * n_u)[p0:]
+    x = carray(Xp, off + n_x)[off:]
+    u = carray(wp, n_u)
+    out = carray(outp, n_u + n_y)
+    for i in range(n_y):
+        acc = 0.0
+        for j in range(n_x):
+            acc += p[c0 + i * n_x + j] * x[j]
+        for j in range(n_u):
+            acc += p[d0 + i * n_u + j] * u[j]
+        out[n_u + i] = acc
+
+
 _COMPILED: dict = {}
+
+
+def _njit(f: Callable) -> Callable:
+    if not JIT_ENABLED or hasattr(f, "py_func"):
+        return f
+    return _nb.njit(error_model="numpy")(f)
 
 
 def compile_kernels(update: Callable | None, output: Callable) -> tuple[tuple, float]:
@@ -125,15 +180,12 @@ def compile_kernels(update: Callable | None, output: Callable) -> tuple[tuple, f
     key = (update, output)
     t0 = time.perf_counter()
     if key not in _COMPILED:
+        upd = _DIRECT.get(update) or (_no_update if update is None else
+                                      _wrap_update(_njit(update)))
+        out = _DIRECT.get(output) or _wrap_output(_njit(output))
         if JIT_ENABLED:
-            nj = lambda f: f if hasattr(f, "py_func") else _nb.njit(  # noqa: E731
-                error_model="numpy")(f)
-            upd = _nb.cfunc(SIGNATURE, error_model="numpy")(
-                _no_update if update is None else _wrap_update(nj(update)))
-            out = _nb.cfunc(SIGNATURE, error_model="numpy")(_wrap_output(nj(output)))
-        else:  # pragma: no cover
-            upd = _no_update if update is None else _wrap_update(update)
-            out = _wrap_output(output)
+            upd = _nb.cfunc(SIGNATURE, error_model="numpy")(upd)
+            out = _nb.cfunc(SIGNATURE, error_model="numpy")(out)
         _COMPILED[key] = (upd, out)
         return _COMPILED[key], time.perf_counter() - t0
     return _COMPILED[key], 0.0
@@ -177,3 +229,7 @@ def linear_output(t, x, u, p):
             acc += p[d0 + i * n_u + j] * u[j]
         y[i] = acc
     return y
+
+
+# the kernels whose callbacks are written directly on the engine's buffers
+_DIRECT = {linear_update: _linear_update_cb, linear_output: _linear_output_cb}

@@ -75,11 +75,15 @@ def simulate_continuous(scn: Scenario, spec: ControllerSpec, *, engine: str = "d
                                               run.breach_t, run.breach_step)
     counters = run.counters
     X_last = XS[:, -1] if XS.shape[1] else None
+    user_funnels = spec.funnels if spec.kernel == "user" else None
     completed, message, breach = stop_report(run.status, run.t_event, run.step_index, worst,
-                                             scn, X_last, clip)
-    if spec.kernel == "user" and spec.funnels:
-        T, Y, XS, worst, cut = _cut_at_user_breach(spec, scn, labels, T, Y, XS)
-        if cut is not None:
+                                             scn, X_last, clip, user_funnels)
+    if user_funnels:
+        # the engine tests the funnels at its steps' ends, the samples between
+        # them are Hermite-interpolated: cut at the first sample beyond a wall
+        T, Y, XS, sample_worst, cut = _cut_at_user_breach(spec, scn, labels, T, Y, XS)
+        worst = max(worst, sample_worst)
+        if cut is not None and (breach is None or cut["time"] < breach["time"]):
             completed, breach = False, cut
             message = (f"funnel breach: {cut['signal']} reached its wall at "
                        f"t = {cut['time']:.6g} s")
@@ -163,6 +167,21 @@ def _simulate_control(scn, spec, X0, labels, slabels, method, rtol, atol,
         wall.terminal = True
         wall.direction = -1
         kw["events"] = [wall]
+    user_wall = spec.kernel == "user" and bool(spec.funnels)
+    if user_wall:
+        idx = [list(sys.output_labels).index(f) for f in spec.funnels]
+        u0 = np.zeros(sys.ninputs)
+        user_calls = []  # (|g|, t, funnel) of every evaluation
+
+        def user_wall_event(t, x):
+            v = np.abs(np.asarray(sys.output(t, x, u0), dtype=float)[idx])
+            i = int(np.argmax(np.where(np.isfinite(v), v, np.inf)))
+            g = 1.0 - float(v[i]) if math.isfinite(v[i]) else -1.0
+            user_calls.append((abs(g), float(t), i))
+            return g
+        user_wall_event.terminal = True
+        user_wall_event.direction = -1
+        kw["events"] = [user_wall_event]
     ivp = SCIPY_METHODS[method]
     # one evaluation of the loop loads every compiled block function first
     t0 = time.perf_counter()
@@ -205,6 +224,11 @@ def _simulate_control(scn, spec, X0, labels, slabels, method, rtol, atol,
         _, t_ev, step = min(c for c in calls if c[1] >= tt[-1])
         breach = {"signal": f"xi{step}", "time": t_ev}
         message = f"funnel breach: xi{step} left (-delta_L, delta_U) at t = {t_ev:.6g} s"
+    if user_wall and breach is None and resp.success and tt.size < T.size:
+        _, t_ev, i = min(c for c in user_calls if c[1] >= tt[-1])
+        breach = {"signal": spec.funnels[i], "time": t_ev}
+        message = f"funnel breach: {spec.funnels[i]} reached its wall at t = {t_ev:.6g} s"
+        worst = max(worst, 1.0)  # the event's root is on the wall
     k_end = int(np.argmax(bad)) if np.any(bad) else tt.size
     completed = bool(resp.success) and k_end == tt.size and tt.size == T.size
     if completed:

@@ -89,18 +89,29 @@ def packed_loop(spec: ControllerSpec, scn: Scenario, params: dict) -> tuple:
 
 
 def stop_report(status: int, t_event: float, step_index: int, worst: float, scn: Scenario,
-                X_last: np.ndarray | None, clip: bool) -> tuple:
+                X_last: np.ndarray | None, clip: bool,
+                user_funnels: tuple[str, ...] | None = None) -> tuple:
     """Turn the integrator's status into ``(completed, message, funnel_breach)``.
 
     `X_last` is the last recorded state (None: nothing recorded), `clip`
-    whether the controller clips a breach.
+    whether the controller clips a breach, `user_funnels` a user's funnel
+    signals (``step_index`` is then the 1-based place of the breaching one;
+    None: the built-ins' :math:`\\xi_i`).
     """
     if status == OK:
         return True, "reached the end of the horizon", None
     if status == MAX_STEPS:
         return False, f"stopped at t = {t_event:.6g} s: max_steps reached", None
     # a failing step with a funnel at (or within 0.1 % of) its wall is a breach
-    if status == BREACH or (step_index > 0 and worst >= 0.999 and not clip):
+    if status == BREACH and user_funnels:
+        sig = user_funnels[step_index - 1]
+        breach = {"signal": sig, "time": float(t_event)}
+        if X_last is None:
+            return False, (f"initial condition: {sig}(0) is at or beyond its wall, "
+                           "nothing simulated"), breach
+        return False, f"funnel breach: {sig} reached its wall at t = {t_event:.6g} s", breach
+    if user_funnels is None and (status == BREACH
+                                 or (step_index > 0 and worst >= 0.999 and not clip)):
         sig = f"xi{step_index}"
         breach = {"signal": sig, "time": float(t_event)}
         if X_last is None:
@@ -115,5 +126,6 @@ def stop_report(status: int, t_event: float, step_index: int, worst: float, scn:
                        f"t = {t_event:.6g} s, domain ({lo:.4g}, {hi:.4g})"), \
             {"signal": "y1", "time": float(t_event)}
     what = "step size underflow" if status == STEP_UNDERFLOW else "non-finite state"
-    extra = (f"; xi{step_index} at {worst:.4f} of its bound" if step_index else "")
+    sig = f"xi{step_index}" if user_funnels is None else user_funnels[step_index - 1]
+    extra = (f"; {sig} at {worst:.4f} of its bound" if step_index else "")
     return False, f"integration failed at t = {t_event:.6g} s: {what}{extra}", None

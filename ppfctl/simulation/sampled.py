@@ -12,6 +12,8 @@ A sampled run is a loop over the sample intervals :math:`[t_k, t_{k+1})`:
    (``actuator.noise_std``, one seeded draw per sample);
 2. the funnels are checked on what the controller reads: a breach stops the
    run (or is clipped, ``controller.on_breach``), as in the continuous engine;
+   a user's funnel outputs are checked as its output kernel computes them at
+   the sample, before the command is applied;
 3. the controller's own kernel (:func:`~ppfctl.blocks.controllers.proposed.proposed_law`,
    :func:`~ppfctl.blocks.controllers.fac.fac_law`; passive: 0) computes :math:`u_k`,
    saturated at ``controller.u_max``;
@@ -371,6 +373,8 @@ def simulate_sampled(scn: Scenario, controller="proposed", *,
     random_road = isinstance(scn.road, RandomRoad)
     X = np.array(scn.x0 + scn.y0 + ((0.0,) if random_road else ()))
     clip = spec.clips and scn.controller.on_breach == "clip"
+    user_funnels = spec.funnels if spec.kernel == "user" else None
+    user_idx = [spec.outputs.index(f) for f in spec.funnels] if user_funnels else []
     held = pack_held(held_params(lag_hz=act.lag_hz))  # the actuator starts at rest
     measured = np.empty(6)
     parts_t, parts_y, parts_x = [], [], []
@@ -401,6 +405,14 @@ def simulate_sampled(scn: Scenario, controller="proposed", *,
                     status, t_event, step_index = BREACH, t, idx
                     break
             c = law(t, measured, w, dw)
+            if user_funnels:  # a user's funnel outputs, as the controller computed them
+                rf = [abs(c[i]) if math.isfinite(c[i]) else math.inf for i in user_idx]
+                i_worst = int(np.argmax(rf))
+                worst = max(worst, rf[i_worst])
+                if rf[i_worst] >= 1.0:
+                    breach = {"signal": user_funnels[i_worst], "time": t}
+                    status, t_event, step_index = BREACH, t, i_worst + 1
+                    break
             if not math.isfinite(c[0]):
                 status, t_event = NONFINITE, t
                 break
@@ -439,7 +451,7 @@ def simulate_sampled(scn: Scenario, controller="proposed", *,
         completed, message = True, "reached the end of the horizon"
     else:
         completed, message, report = stop_report(status, t_event, step_index, worst, scn,
-                                                  X_last, False)
+                                                  X_last, False, user_funnels)
         if status == BREACH:
             message += " (at a sample, on the measured states)"
             breach = report
