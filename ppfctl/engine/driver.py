@@ -135,7 +135,8 @@ def integrate(method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_max,
     nout : int
         Number of outputs.
     callbacks : tuple, optional
-        A user's controller's ``(update, output)`` callbacks
+        A user's controller's ``(update, output)`` callbacks (``(update,
+        output, output)`` with funnel signals, tested after each step)
         (:func:`ppfctl.loop.userkernels.compile_kernels`), for the kernel ``"user"``.
 
     Returns
@@ -184,6 +185,7 @@ def _integrate_full(method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_m
 
 
 # every user's controller shares this entry: its callbacks are of one type
+# (two of them compiled: with and without funnel outputs)
 @jit(nogil=True)
 def _integrate_user(method, stops, seg_omega, t_out, X0, rtol, atol, h_init, h_max,
                     max_steps, clip, kinds, pp, pr, pc, pw, pd, nout, callbacks):

@@ -398,17 +398,14 @@ def _funnel_ratio(t, X, kinds, pc, full):
 def _user_funnel_ratio(t, X, omega, road_kind, pc, pw, pd, work, full):
     """``(r, i)`` of a user's funnel outputs: the largest ``|value|`` and its
     1-based place in the spec's funnels, the first at or beyond 1 if there
-    is one (NaN counts as inf); ``(0, 0)`` without funnels."""
-    n_f = int(pc[U_NF])
-    if n_f == 0:
-        return 0.0, 0
+    is one (NaN counts as inf)."""
     n_u = int(pc[U_NU])
     zr, zr_dot = _road(t, X, omega, road_kind, pw, full)
     _user_outputs(t, X, zr, zr_dot, disturbance(t, pd), pc, work, full)
     base = U_HEAD + n_u + int(pc[U_NP])
     worst = 0.0
     idx = 1
-    for i in range(n_f):
+    for i in range(int(pc[U_NF])):
         v = abs(work[n_u + int(pc[base + i])])
         if not v < 1.0:
             return (v if v == v else math.inf), i + 1
@@ -418,14 +415,34 @@ def _user_funnel_ratio(t, X, omega, road_kind, pc, pw, pd, work, full):
     return worst, idx
 
 
-@jit(inline=True)
 def step_funnel_ratio(t, X, omega, kinds, pc, pw, pd, work, full):
     """:func:`funnel_ratio` of the loop's state, for the integrator's test
-    after each step: a user's funnel outputs are evaluated through its
-    callbacks (``work`` is overwritten), the built-ins' by their kernels."""
-    if _user_full(full):
-        return _user_funnel_ratio(t, X, omega, kinds[0], pc, pw, pd, work, full)
+    after each step (``work`` may be overwritten).
+
+    A user's funnel outputs are evaluated through its callbacks: their
+    tuple then has three entries (:meth:`~ppfctl.loop.registry.ControllerSpec.callbacks`),
+    two without funnels, so that the choice is made on the type (an
+    overload, as :func:`_callback`): a run-time branch would keep the
+    arrays' reference counts in the user's loop (measured at 3x its time).
+    """
+    if isinstance(full, tuple):
+        if len(full) == 3:
+            return _user_funnel_ratio(t, X, omega, kinds[0], pc, pw, pd, work, full)
+        return 0.0, 0
     return _funnel_ratio(t, X, kinds, pc, full)
+
+
+if JIT_ENABLED:
+    @_overload(step_funnel_ratio, inline="always")
+    def _step_funnel_ratio_typed(t, X, omega, kinds, pc, pw, pd, work, full):
+        if isinstance(full, _types.BaseTuple):
+            if len(full.types) == 3:
+                def user(t, X, omega, kinds, pc, pw, pd, work, full):
+                    return _user_funnel_ratio(t, X, omega, kinds[0], pc, pw, pd, work, full)
+                return user
+            return lambda t, X, omega, kinds, pc, pw, pd, work, full: (0.0, 0)
+        return lambda t, X, omega, kinds, pc, pw, pd, work, full: _funnel_ratio(
+            t, X, kinds, pc, full)
 
 
 @jit

@@ -276,12 +276,18 @@ class ControllerSpec:
 
     def callbacks(self) -> tuple[tuple | None, float]:
         """The compiled ``(update, output)`` callbacks of a user's kernels (None
-        for a built-in) and the seconds compiling them took now."""
+        for a built-in) and the seconds compiling them took now.
+
+        With funnel signals the output callback is repeated,
+        ``(update, output, output)``: the engine compiles its funnel test
+        after each step for that type only
+        (:func:`ppfctl.engine.rhs.step_funnel_ratio`)."""
         if self.kernel != "user":
             return None, 0.0
         from .userkernels import compile_kernels
 
-        return compile_kernels(self.update, self.output)
+        cbs, seconds = compile_kernels(self.update, self.output)
+        return (cbs + (cbs[1],) if self.funnels else cbs), seconds
 
     def make_block(self, scenario: Scenario) -> control.NonlinearIOSystem:
         """The python-control block named ``controller``."""
