@@ -127,18 +127,8 @@ def _linear_update_cb(t, Xp, wp, pp, outp):
     head = carray(pp, U_HEAD)
     n_u, n_x, off = int(head[U_NU]), int(head[U_NX]), int(head[U_XOFF])
     p0 = U_HEAD + n_u
-    p = carray(pp, p0 + n_x * n_x + n_x * n_u)[p0:]
-    x = carray(Xp, off + n_x)[off:]
-    u = carray(wp, n_u)
-    out = carray(outp, off + n_x)
-    for i in range(n_x):
-        acc = 0.0
-        for j in range(n_x):
-            acc += p[i * n_x + j] * x[j]
-        b = n_x * n_x + i * n_u
-        for j in range(n_u):
-            acc += p[b + j] * u[j]
-        out[off + i] = acc
+    _affine_into(carray(outp, off + n_x), off, carray(Xp, off + n_x)[off:], carray(wp, n_u),
+                 carray(pp, p0 + n_x * n_x + n_x * n_u)[p0:], 0, n_x * n_x, n_x)
 
 
 def _linear_output_cb(t, Xp, wp, pp, outp):
@@ -148,17 +138,8 @@ def _linear_output_cb(t, Xp, wp, pp, outp):
     p0 = U_HEAD + n_u
     c0 = n_x * n_x + n_x * n_u
     d0 = c0 + n_y * n_x
-    p = carray(pp, p0 + d0 + n_y * n_u)[p0:]
-    x = carray(Xp, off + n_x)[off:]
-    u = carray(wp, n_u)
-    out = carray(outp, n_u + n_y)
-    for i in range(n_y):
-        acc = 0.0
-        for j in range(n_x):
-            acc += p[c0 + i * n_x + j] * x[j]
-        for j in range(n_u):
-            acc += p[d0 + i * n_u + j] * u[j]
-        out[n_u + i] = acc
+    _affine_into(carray(outp, n_u + n_y), n_u, carray(Xp, off + n_x)[off:], carray(wp, n_u),
+                 carray(pp, p0 + d0 + n_y * n_u)[p0:], c0, d0, n_y)
 
 
 _COMPILED: dict = {}
@@ -198,19 +179,26 @@ def _linear_sizes(x, u, p):
     return n_x, n_u, n_y
 
 
+@jit(inline=True)
+def _affine_into(out, o, x, u, p, m0, n0, n_rows):
+    """``out[o + i] = M[i] x + N[i] u`` for ``i < n_rows``, with ``M`` and ``N``
+    stored row by row in ``p`` from ``m0`` and ``n0``."""
+    n_x, n_u = x.size, u.size
+    for i in range(n_rows):
+        acc = 0.0
+        for j in range(n_x):
+            acc += p[m0 + i * n_x + j] * x[j]
+        for j in range(n_u):
+            acc += p[n0 + i * n_u + j] * u[j]
+        out[o + i] = acc
+
+
 @jit
 def linear_update(t, x, u, p):
     """``A x + B u`` of a linear controller; ``p`` is ``A, B, C, D`` row by row."""
     n_x, n_u, _ = _linear_sizes(x, u, p)
     dx = np.zeros(n_x)
-    for i in range(n_x):
-        acc = 0.0
-        for j in range(n_x):
-            acc += p[i * n_x + j] * x[j]
-        b = n_x * n_x + i * n_u
-        for j in range(n_u):
-            acc += p[b + j] * u[j]
-        dx[i] = acc
+    _affine_into(dx, 0, x, u, p, 0, n_x * n_x, n_x)
     return dx
 
 
@@ -219,15 +207,8 @@ def linear_output(t, x, u, p):
     """``C x + D u`` of a linear controller (see :func:`linear_update`)."""
     n_x, n_u, n_y = _linear_sizes(x, u, p)
     c0 = n_x * n_x + n_x * n_u
-    d0 = c0 + n_y * n_x
     y = np.zeros(n_y)
-    for i in range(n_y):
-        acc = 0.0
-        for j in range(n_x):
-            acc += p[c0 + i * n_x + j] * x[j]
-        for j in range(n_u):
-            acc += p[d0 + i * n_u + j] * u[j]
-        y[i] = acc
+    _affine_into(y, 0, x, u, p, c0, c0 + n_y * n_x, n_y)
     return y
 
 
