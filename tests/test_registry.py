@@ -97,6 +97,23 @@ def test_gain_equals_statespace_with_d_only():
                                + 200.0 * a.outputs["x4"], rtol=1e-12, atol=1e-9)
 
 
+@pytest.mark.parametrize("controller", [([[2000.0, -300.0]], ("x2", "x4")), LINEAR],
+                         ids=["gain", "statespace"])
+@pytest.mark.parametrize("sampled", [False, True], ids=["continuous", "sampled"])
+def test_gain_and_statespace_respect_the_force_limit(controller, sampled):
+    """``controller.u_max`` limits the force of a gain or StateSpace as it
+    does every built-in's; unlimited, the same law exceeds it."""
+    kw = dict(duration=0.5, overrides={"actuator.period": 1e-3} if sampled else {})
+    free = ppfctl.simulate("random", controller, **kw)
+    kw["overrides"] = {**kw["overrides"], "controller.u_max": 10.0}
+    held = ppfctl.simulate("random", controller, **kw)
+    assert free.completed and held.completed
+    assert np.max(np.abs(free.outputs["u"])) > 20.0
+    assert np.max(np.abs(held.outputs["u"])) == pytest.approx(10.0, abs=1e-9)
+    scn = ppfctl.paper_scenario("random").with_overrides({"controller.u_max": 10.0})
+    assert ppfctl.closed_loop(controller, scn).params["controller.u_max"] == 10.0
+
+
 def test_users_controller_in_a_sampled_run():
     r = ppfctl.simulate("bump", FILTERED, duration=0.2, overrides={"actuator.period": 1e-3})
     assert r.completed and r.stats["samples"] == 201

@@ -419,7 +419,10 @@ def statespace_controller(sys: control.StateSpace, measurements: Sequence[str] |
     Returns
     -------
     ControllerSpec
-        Parameters ``A_i_j``, ``B_i_j``, ``C_i_j``, ``D_i_j`` (``controller.A_0_0``, ...).
+        Parameters ``A_i_j``, ``B_i_j``, ``C_i_j``, ``D_i_j`` (``controller.A_0_0``, ...),
+        and the designed ``u_max``: the force, its first output, is limited to
+        ``controller.u_max`` as every built-in's and baseline's is (the other
+        outputs and the states are not told).
 
     Examples
     --------
@@ -446,12 +449,14 @@ def statespace_controller(sys: control.StateSpace, measurements: Sequence[str] |
     for mat, M in (("A", sys.A), ("B", sys.B), ("C", sys.C), ("D", sys.D)):
         for (i, j), v in np.ndenumerate(np.asarray(M, dtype=float)):
             params[f"{mat}_{i}_{j}"] = v
+    from ..blocks.controllers.baselines import limit_only
     from .userkernels import linear_output, linear_update
 
     return ControllerSpec(name, tuple(outs), meas,
                           states=tuple(f"xc{k}" for k in range(sys.nstates)),
                           update=linear_update if sys.nstates else None,
-                          output=linear_output, parameters=params)
+                          output=linear_output, parameters=params,
+                          designed=("u_max",), design=limit_only)
 
 
 def gain_controller(K, measurements: Sequence[str], name: str = "gain") -> ControllerSpec:

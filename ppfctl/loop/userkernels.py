@@ -28,6 +28,7 @@ from typing import Callable
 
 import numpy as np
 
+from ..blocks.controllers.common import saturate
 from ..jit import JIT_ENABLED, jit
 
 __all__ = ["U_NU", "U_NX", "U_NY", "U_XOFF", "U_NP", "U_NF", "U_HEAD", "pack_user",
@@ -138,8 +139,10 @@ def _linear_output_cb(t, Xp, wp, pp, outp):
     p0 = U_HEAD + n_u
     c0 = n_x * n_x + n_x * n_u
     d0 = c0 + n_y * n_x
-    _affine_into(carray(outp, n_u + n_y), n_u, carray(Xp, off + n_x)[off:], carray(wp, n_u),
-                 carray(pp, p0 + d0 + n_y * n_u)[p0:], c0, d0, n_y)
+    out = carray(outp, n_u + n_y)
+    p = carray(pp, p0 + d0 + n_y * n_u + 1)[p0:]
+    _affine_into(out, n_u, carray(Xp, off + n_x)[off:], carray(wp, n_u), p, c0, d0, n_y)
+    out[n_u] = saturate(out[n_u], p[d0 + n_y * n_u])
 
 
 _COMPILED: dict = {}
@@ -175,7 +178,7 @@ def compile_kernels(update: Callable | None, output: Callable) -> tuple[tuple, f
 @jit
 def _linear_sizes(x, u, p):
     n_x, n_u = x.size, u.size
-    n_y = (p.size - n_x * n_x - n_x * n_u) // (n_x + n_u)
+    n_y = (p.size - 1 - n_x * n_x - n_x * n_u) // (n_x + n_u)
     return n_x, n_u, n_y
 
 
@@ -195,7 +198,8 @@ def _affine_into(out, o, x, u, p, m0, n0, n_rows):
 
 @jit
 def linear_update(t, x, u, p):
-    """``A x + B u`` of a linear controller; ``p`` is ``A, B, C, D`` row by row."""
+    """``A x + B u`` of a linear controller; ``p`` is ``A, B, C, D`` row by
+    row, then the force limit (0: none)."""
     n_x, n_u, _ = _linear_sizes(x, u, p)
     dx = np.zeros(n_x)
     _affine_into(dx, 0, x, u, p, 0, n_x * n_x, n_x)
@@ -204,11 +208,13 @@ def linear_update(t, x, u, p):
 
 @jit
 def linear_output(t, x, u, p):
-    """``C x + D u`` of a linear controller (see :func:`linear_update`)."""
+    """``C x + D u`` of a linear controller (see :func:`linear_update`), its
+    first output, the force, limited to ``[-u_max, u_max]``."""
     n_x, n_u, n_y = _linear_sizes(x, u, p)
     c0 = n_x * n_x + n_x * n_u
     y = np.zeros(n_y)
     _affine_into(y, 0, x, u, p, c0, c0 + n_y * n_x, n_y)
+    y[0] = saturate(y[0], p[p.size - 1])
     return y
 
 

@@ -271,10 +271,13 @@ class ControllerParams:
         Relative margin used by ``"clip"``: :math:`\\xi` is held within
         :math:`(1 - \\text{margin})` of the bound.
     u_max : float or None
-        Actuator force limit [N]; None: none. The force of every controller
-        (eq. 18 of the proposed one, eq. 38 or 45 of the FACs) is saturated to
-        :math:`[-u_{max}, u_{max}]`, continuous or sampled
-        (:class:`ActuatorParams`); the FAC's adaptive law is not told.
+        Actuator force limit [N]; None: none. The force of every built-in
+        controller (eq. 18 of the proposed one, eq. 38 or 45 of the FACs,
+        the baselines) and of a gain or ``StateSpace`` controller is
+        saturated to :math:`[-u_{max}, u_{max}]`, continuous or sampled
+        (:class:`ActuatorParams`); the FAC's adaptive law is not told. A
+        user's own kernels get it as a designed parameter if they declare one
+        (:mod:`ppfctl.loop.registry`).
     """
 
     k1: float = 0.01
@@ -412,7 +415,7 @@ class ActuatorParams:
     Notes
     -----
     Force saturation is ``controller.u_max`` (:class:`ControllerParams`), for
-    every controller, continuous or sampled. Mismatch between the plant and
+    every built-in controller, gain and ``StateSpace``, continuous or sampled. Mismatch between the plant and
     what the controllers assume is a plant override with the controller's
     nominal mass pinned (:func:`~ppfctl.params.scenario.plant_mismatch`).
 

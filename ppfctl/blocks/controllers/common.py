@@ -6,7 +6,7 @@ from __future__ import annotations
 from ...jit import jit
 from ..packing import PackedLayout
 
-__all__ = ["FUNNEL"]
+__all__ = ["FUNNEL", "saturate"]
 
 #: The eight numbers of a funnel key (``controller.ppf1``, ...), in the order
 #: of :class:`~ppfctl.params.model.PPF`'s ``upper() + lower() + (delta_L, delta_U)``.
@@ -17,7 +17,7 @@ _RU0, _RUINF, _LU, _RL0, _RLINF, _LL, _DL, _DU = (FUNNEL.offset(k) for k in FUNN
 
 
 @jit(inline=True)  # on the engine's per-step path (see ppfctl.jit)
-def _saturate(force, u_max):
+def saturate(force, u_max):
     """``force`` limited to ``[-u_max, u_max]`` (``u_max = 0``: no limit); a NaN
     (a breached funnel) stays NaN so that the breach is still seen."""
     if u_max > 0.0 and force == force:

@@ -16,7 +16,7 @@ from ..ppf import (normalized_error, normalized_error_dot, performance, performa
                    transform, transform_derivative)
 from ..signals import CONTROLLER_INPUTS
 from ..packing import PackedLayout
-from .common import _DL, _DU, _LL, _LU, _PPF_LEN, _RL0, _RLINF, _RU0, _RUINF, _saturate
+from .common import _DL, _DU, _LL, _LU, _PPF_LEN, _RL0, _RLINF, _RU0, _RUINF, saturate
 from ..signals import FAC_OUTPUTS, FAC_PPF_OUTPUTS
 
 __all__ = ["FAC", "fac_params", "pack_fac", "fac_nstates", "fac_basis", "fac_funnel", "fac_law",
@@ -173,11 +173,11 @@ def fac_law(t, u, w, p, phi):
         e1 = xs1
         e2 = xs2 + p[F_L1] * xs1
         force = (-p[F_L2] * e2 - e1 - wphi - p[F_L1] * xs2) / p[F_THETA]
-        return _saturate(force, p[F_UMAX]), e1, e2, wphi, 0.0
+        return saturate(force, p[F_UMAX]), e1, e2, wphi, 0.0
     xi, s1, eps2, r = fac_funnel(t, xs1, xs2, p)
     s2 = eps2 + p[F_L1] * s1
     force = (-p[F_L2] * s2 - s1 - wphi - p[F_L1] * eps2) / (r * p[F_THETA])
-    return _saturate(force, p[F_UMAX]), s1, s2, wphi, xi
+    return saturate(force, p[F_UMAX]), s1, s2, wphi, xi
 
 
 @jit

@@ -26,7 +26,7 @@ from ...params.model import ControllerParams
 from ..ppf import normalized_error, performance, transform
 from ..signals import CONTROLLER_INPUTS
 from ..packing import PackedLayout
-from .common import _DL, _DU, _LL, _LU, _PPF_LEN, _RL0, _RLINF, _RU0, _RUINF, _saturate
+from .common import _DL, _DU, _LL, _LU, _PPF_LEN, _RL0, _RLINF, _RU0, _RUINF, saturate
 from ..signals import PROPOSED_OUTPUTS
 
 __all__ = ["PROPOSED", "proposed_params", "pack_proposed", "proposed_law", "proposed_output",
@@ -113,7 +113,7 @@ def proposed_law(t, u, p):
         u2 = u2 / theta
     e3 = u[1] - u2
     xi3, eps3 = _step(t, e3, p, 2)
-    force = _saturate(-p[C_K3] * eps3 / theta, p[C_UMAX])
+    force = saturate(-p[C_K3] * eps3 / theta, p[C_UMAX])
     return force, u1, u2, e1, e2, e3, xi1, xi2, xi3, eps1, eps2, eps3
 
 
