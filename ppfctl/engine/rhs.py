@@ -394,25 +394,31 @@ def _funnel_ratio(t, X, kinds, pc, full):
     return 0.0, 0
 
 
-@jit(inline=True)
+@jit
 def _user_funnel_ratio(t, X, omega, road_kind, pc, pw, pd, work, full):
     """``(r, i)`` of a user's funnel outputs: the largest ``|value|`` and its
     1-based place in the spec's funnels, the first at or beyond 1 if there
-    is one (NaN counts as inf)."""
+    is one (NaN counts as inf).
+
+    Out of line: inlined in the IR (``inline=True``), its loop trips numba's
+    IR scope checks (NumbaIRAssumptionWarning); called once per accepted
+    step, it costs the loop about 15 % (``benchmarks/``)."""
     n_u = int(pc[U_NU])
     zr, zr_dot = _road(t, X, omega, road_kind, pw, full)
     _user_outputs(t, X, zr, zr_dot, disturbance(t, pd), pc, work, full)
     base = U_HEAD + n_u + int(pc[U_NP])
-    worst = 0.0
-    idx = 1
+    r = 0.0
+    k = 1
+    hit = False
     for i in range(int(pc[U_NF])):
         v = abs(work[n_u + int(pc[base + i])])
-        if not v < 1.0:
-            return (v if v == v else math.inf), i + 1
-        if v > worst:
-            worst = v
-            idx = i + 1
-    return worst, idx
+        if v != v:
+            v = math.inf
+        if not hit and (v >= 1.0 or v > r):
+            r = v
+            k = i + 1
+            hit = v >= 1.0
+    return r, k
 
 
 def step_funnel_ratio(t, X, omega, kinds, pc, pw, pd, work, full):
@@ -422,7 +428,7 @@ def step_funnel_ratio(t, X, omega, kinds, pc, pw, pd, work, full):
     A user's funnel outputs are evaluated through its callbacks: their
     tuple then has three entries (:meth:`~ppfctl.loop.registry.ControllerSpec.callbacks`),
     two without funnels, so that the choice is made on the type (an
-    overload, as :func:`_callback`): a run-time branch would keep the
+    overload, as ``_callback``): a run-time branch would keep the
     arrays' reference counts in the user's loop (measured at 3x its time).
     """
     if isinstance(full, tuple):

@@ -49,8 +49,9 @@ if JIT_ENABLED:
     from numba.core.errors import NumbaExperimentalFeatureWarning
 
     # the callbacks' type is numba's first-class function type, which it
-    # flags as experimental at every compilation of a caller
-    warnings.filterwarnings("ignore", message="First-class function type",
+    # flags as experimental at every compilation of a caller (the message
+    # starts with a terminal colour code, hence the leading .*)
+    warnings.filterwarnings("ignore", message=".*First-class function type",
                             category=NumbaExperimentalFeatureWarning)
 
     _PTR = types.CPointer(types.float64)
