@@ -30,9 +30,16 @@ def sky(t, x, u, p):
     return (-p[0] * u[0] + p[1] * u[1],)
 
 
+def zero_watched(t, x, u, p):
+    return (0.0, u[0] / p[0])
+
+
 CASES = [
     ("passive (built-in)", "passive"),
     ("u = 0 (user kernel)", ControllerSpec("zero", ("u",), output=zero)),
+    ("u = 0 with a funnel signal (tested after every step)",
+     ControllerSpec("zero-watched", ("u", "r"), ("x2",), output=zero_watched, funnels=("r",),
+                    parameters={"bound": 100.0})),
     ("skyhook + groundhook (user kernel)",
      ControllerSpec("skyhook", ("u",), ("x2", "x4"), output=sky,
                     parameters={"c_sky": 2000.0, "c_ground": 300.0})),
