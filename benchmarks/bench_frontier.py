@@ -14,15 +14,21 @@ Also prints the frontier's reductions at RMS tyre-load ratios 0.15 and 0.20
 and at its knee. Accuracy, not timing: the numbers go to the report.
 """
 import argparse
+import os
 
-import numpy as np
+# before numpy loads BLAS: the front's thousands of 6x6 matrix exponentials are
+# 10-30x slower with a multi-threaded BLAS on 2 cores (as in ppfctl frontier)
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
 
-import ppfctl
-from ppfctl.analysis.covariance import covariance_metrics
-from ppfctl.analysis.frontier import frontier, frontier_at, knee
-from ppfctl.blocks.controllers.lqr import lqr_design, lqr_response
-from ppfctl.analysis.signals import rms
-from ppfctl.params.scenario import paper_scenario
+import numpy as np  # noqa: E402
+
+import ppfctl  # noqa: E402
+from ppfctl.analysis.covariance import covariance_metrics  # noqa: E402
+from ppfctl.analysis.frontier import frontier, frontier_at, knee  # noqa: E402
+from ppfctl.blocks.controllers.lqr import lqr_design, lqr_response  # noqa: E402
+from ppfctl.analysis.signals import rms  # noqa: E402
+from ppfctl.params.scenario import paper_scenario  # noqa: E402
 
 #: frontier points at 100 km/h: near an RMS tyre-load ratio of 0.20, and the knee (0.113)
 DESIGNS = {"tyre020": {"q_acc": 1.0, "q_tyre": 0.0316, "q_defl": 0.1, "r_force": 1e-3},
