@@ -16,7 +16,7 @@ from ..loop.closedloop import closed_loop, loop_params, output_labels, state_lab
 from ..loop.registry import ControllerSpec
 from ..params.roads import RandomRoad
 from ..params.scenario import Scenario
-from .grid import output_grid, packed_loop, stop_report
+from .grid import breach_message, output_grid, packed_loop, stop_report, user_funnel_ratio
 from .options import DENSE_METHODS, SCIPY_METHODS
 from .result import Stopwatch
 
@@ -85,8 +85,7 @@ def simulate_continuous(scn: Scenario, spec: ControllerSpec, *, engine: str = "d
         worst = max(worst, sample_worst)
         if cut is not None and (breach is None or cut["time"] < breach["time"]):
             completed, breach = False, cut
-            message = (f"funnel breach: {cut['signal']} reached its wall at "
-                       f"t = {cut['time']:.6g} s")
+            message = breach_message(cut["signal"], cut["time"], user=True)
     if clip and breach_step:
         breach = {"signal": f"xi{breach_step}", "time": float(breach_t)}
         message += (f"; xi{breach_step} breached its funnel at t = {breach_t:.6g} s "
@@ -134,6 +133,26 @@ def _cut_at_user_breach(spec, scn, labels, T, Y, XS):
     return T[:k], Y[:, :k], XS[:, :k], worst, {"signal": sig, "time": float(T[k])}
 
 
+def _wall_event(ratio):
+    """A terminal ``solve_ivp`` event on ``1 - r`` of ``ratio(t, x) -> (r,
+    signal)`` (not finite: beyond the wall), and ``root(t0) -> (t, signal)``:
+    the evaluation at or after ``t0`` nearest the wall, where the event fired."""
+    calls = []  # (|g|, t, signal) of every evaluation
+
+    def event(t, x):
+        r, sig = ratio(float(t), np.asarray(x, dtype=float))
+        g = 1.0 - float(r) if math.isfinite(r) else -1.0
+        calls.append((abs(g), float(t), sig))
+        return g
+    event.terminal = True
+    event.direction = -1
+
+    def root(t0):
+        _, t, sig = min(c for c in calls if c[1] >= t0)
+        return t, sig
+    return event, root
+
+
 def _simulate_control(scn, spec, X0, labels, slabels, method, rtol, atol,
                       output_dt, h_max):
     """python-control's path: ``input_output_response`` on the interconnect.
@@ -155,39 +174,31 @@ def _simulate_control(scn, spec, X0, labels, slabels, method, rtol, atol,
         kw["max_step"] = h_max
     elif isinstance(scn.road, RandomRoad):
         kw["max_step"] = scn.road.hold_time  # do not step over a whole held sample
-    if stop_at_wall:
-        kinds, _, _, pc, _, _ = packed_loop(spec, scn, loop_params(spec, scn))
-        calls = []  # (|g|, t, step) of every evaluation: the root is the event
-
-        def wall(t, x):
-            r, i = funnel_ratio(float(t), np.asarray(x, dtype=float), kinds, pc)
-            g = 1.0 - float(r) if math.isfinite(r) else -1.0
-            calls.append((abs(g), float(t), i))
-            return g
-        wall.terminal = True
-        wall.direction = -1
-        kw["events"] = [wall]
+    wall_root = None
     user_wall = spec.kernel == "user" and bool(spec.funnels)
     if user_wall:
         idx = [list(sys.output_labels).index(f) for f in spec.funnels]
         u0 = np.zeros(sys.ninputs)
-        user_calls = []  # (|g|, t, funnel) of every evaluation
 
-        def user_wall_event(t, x):
-            v = np.abs(np.asarray(sys.output(t, x, u0), dtype=float)[idx])
-            i = int(np.argmax(np.where(np.isfinite(v), v, np.inf)))
-            g = 1.0 - float(v[i]) if math.isfinite(v[i]) else -1.0
-            user_calls.append((abs(g), float(t), i))
-            return g
-        user_wall_event.terminal = True
-        user_wall_event.direction = -1
-        kw["events"] = [user_wall_event]
+        def user_ratio(t, x):
+            r, i = user_funnel_ratio(np.asarray(sys.output(t, x, u0))[idx])
+            return r, spec.funnels[i]
+        event, wall_root = _wall_event(user_ratio)
+        kw["events"] = [event]
+    elif stop_at_wall:
+        kinds, _, _, pc, _, _ = packed_loop(spec, scn, loop_params(spec, scn))
+
+        def xi_ratio(t, x):
+            r, i = funnel_ratio(t, x, kinds, pc)
+            return r, f"xi{i}"
+        event, wall_root = _wall_event(xi_ratio)
+        kw["events"] = [event]
     ivp = SCIPY_METHODS[method]
     # one evaluation of the loop loads every compiled block function first
     t0 = time.perf_counter()
     sys.dynamics(0.0, X0, np.zeros(sys.ninputs))
     sys.output(0.0, X0, np.zeros(sys.ninputs))
-    if stop_at_wall:
+    if stop_at_wall and not user_wall:
         _jit_load(funnel_ratio, 0.0, X0, kinds, pc)
     timing = Stopwatch(time.perf_counter() - t0)
     with timing, np.errstate(invalid="ignore", divide="ignore"):
@@ -216,19 +227,14 @@ def _simulate_control(scn, spec, X0, labels, slabels, method, rtol, atol,
             k = int(np.argmax(bad))
             sig = spec.funnels[int(np.argmax(R[:, k]))]
             breach = {"signal": sig, "time": float(tt[k])}
-            message = (f"funnel breach: {sig} left (-delta_L, delta_U) at t = {tt[k]:.6g} s"
-                       if spec.kernel != "user" else
-                       f"funnel breach: {sig} reached its wall at t = {tt[k]:.6g} s")
-    if stop_at_wall and breach is None and resp.success and tt.size < T.size:
+            message = breach_message(sig, tt[k], user=spec.kernel == "user")
+    if wall_root is not None and breach is None and resp.success and tt.size < T.size:
         # the terminal event fired: its time is the evaluation nearest the root
-        _, t_ev, step = min(c for c in calls if c[1] >= tt[-1])
-        breach = {"signal": f"xi{step}", "time": t_ev}
-        message = f"funnel breach: xi{step} left (-delta_L, delta_U) at t = {t_ev:.6g} s"
-    if user_wall and breach is None and resp.success and tt.size < T.size:
-        _, t_ev, i = min(c for c in user_calls if c[1] >= tt[-1])
-        breach = {"signal": spec.funnels[i], "time": t_ev}
-        message = f"funnel breach: {spec.funnels[i]} reached its wall at t = {t_ev:.6g} s"
-        worst = max(worst, 1.0)  # the event's root is on the wall
+        t_ev, sig = wall_root(tt[-1])
+        breach = {"signal": sig, "time": t_ev}
+        message = breach_message(sig, t_ev, user=user_wall)
+        if user_wall:
+            worst = max(worst, 1.0)  # the event's root is on the wall
     k_end = int(np.argmax(bad)) if np.any(bad) else tt.size
     completed = bool(resp.success) and k_end == tt.size and tt.size == T.size
     if completed:

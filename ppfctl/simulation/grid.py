@@ -18,7 +18,8 @@ from ..loop.registry import ControllerSpec
 from ..params.roads import BumpRoad, FileRoad, RandomRoad
 from ..params.scenario import Scenario
 
-__all__ = ["output_grid", "packed_loop", "stop_report"]
+__all__ = ["output_grid", "packed_loop", "stop_report", "breach_message",
+           "user_funnel_ratio"]
 
 
 def output_grid(scn: Scenario, output_dt: float, dense: bool, params: dict,
@@ -102,23 +103,17 @@ def stop_report(status: int, t_event: float, step_index: int, worst: float, scn:
         return True, "reached the end of the horizon", None
     if status == MAX_STEPS:
         return False, f"stopped at t = {t_event:.6g} s: max_steps reached", None
-    # a failing step with a funnel at (or within 0.1 % of) its wall is a breach
-    if status == BREACH and user_funnels:
-        sig = user_funnels[step_index - 1]
-        breach = {"signal": sig, "time": float(t_event)}
-        if X_last is None:
-            return False, (f"initial condition: {sig}(0) is at or beyond its wall, "
-                           "nothing simulated"), breach
-        return False, f"funnel breach: {sig} reached its wall at t = {t_event:.6g} s", breach
-    if user_funnels is None and (status == BREACH
-                                 or (step_index > 0 and worst >= 0.999 and not clip)):
-        sig = f"xi{step_index}"
+    builtin = user_funnels is None
+    # a failing step with a built-in's funnel at (or within 0.1 % of) its wall is a breach
+    if status == BREACH or (builtin and step_index > 0 and worst >= 0.999 and not clip):
+        sig = f"xi{step_index}" if builtin else user_funnels[step_index - 1]
         breach = {"signal": sig, "time": float(t_event)}
         if X_last is None:
             return False, (f"initial condition violates Theorem 1: {sig}(0) is outside "
-                           "(-delta_L, delta_U), nothing simulated"), breach
-        return False, (f"funnel breach: {sig} left (-delta_L, delta_U) at "
-                       f"t = {t_event:.6g} s"), breach
+                           "(-delta_L, delta_U), nothing simulated" if builtin else
+                           f"initial condition: {sig}(0) is at or beyond its wall, "
+                           "nothing simulated"), breach
+        return False, breach_message(sig, t_event, user=not builtin), breach
     lo, hi = scn.reference.y1_domain
     y1 = float(X_last[4]) if X_last is not None else math.nan
     if not lo < y1 < hi or min(y1 - lo, hi - y1) < 1e-3 * (hi - lo):
@@ -126,6 +121,26 @@ def stop_report(status: int, t_event: float, step_index: int, worst: float, scn:
                        f"t = {t_event:.6g} s, domain ({lo:.4g}, {hi:.4g})"), \
             {"signal": "y1", "time": float(t_event)}
     what = "step size underflow" if status == STEP_UNDERFLOW else "non-finite state"
-    sig = f"xi{step_index}" if user_funnels is None else user_funnels[step_index - 1]
-    extra = (f"; {sig} at {worst:.4f} of its bound" if step_index else "")
+    extra = ""
+    if step_index:  # (a user's controller without funnels has none)
+        sig = f"xi{step_index}" if builtin else user_funnels[step_index - 1]
+        extra = f"; {sig} at {worst:.4f} of its bound"
     return False, f"integration failed at t = {t_event:.6g} s: {what}{extra}", None
+
+
+def breach_message(signal: str, t: float, user: bool) -> str:
+    """The message of a funnel breach of `signal` at `t`: a built-in's
+    :math:`\\xi_i` leaves :math:`(-\\delta_L, \\delta_U)`, a user's normalised
+    funnel output reaches its wall (``|value| = 1``)."""
+    crossed = "reached its wall" if user else "left (-delta_L, delta_U)"
+    return f"funnel breach: {signal} {crossed} at t = {t:.6g} s"
+
+
+def user_funnel_ratio(values) -> tuple[float, int]:
+    """``(r, i)`` of a user's funnel outputs `values`: the largest ``|value|``
+    (NaN counts as inf; a breach is ``r >= 1``) and its index."""
+    v = np.abs(np.asarray(values, dtype=float))
+    v = np.where(np.isfinite(v), v, np.inf)
+    i = int(np.argmax(v))
+    return float(v[i]), i
+

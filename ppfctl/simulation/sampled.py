@@ -67,7 +67,7 @@ from ..loop.registry import ControllerSpec, get_controller, resolve_controller
 from ..jit import load as _jit_load
 from .options import DENSE_METHODS, SCIPY_METHODS, validate_options
 from .result import SimulationResult, Stopwatch
-from .grid import output_grid, packed_loop, stop_report
+from .grid import output_grid, packed_loop, stop_report, user_funnel_ratio
 
 __all__ = ["sample_instants", "held_loop", "simulate_sampled"]
 
@@ -406,12 +406,11 @@ def simulate_sampled(scn: Scenario, controller="proposed", *,
                     break
             c = law(t, measured, w, dw)
             if user_funnels:  # a user's funnel outputs, as the controller computed them
-                rf = [abs(c[i]) if math.isfinite(c[i]) else math.inf for i in user_idx]
-                i_worst = int(np.argmax(rf))
-                worst = max(worst, rf[i_worst])
-                if rf[i_worst] >= 1.0:
-                    breach = {"signal": user_funnels[i_worst], "time": t}
-                    status, t_event, step_index = BREACH, t, i_worst + 1
+                r, i = user_funnel_ratio([c[j] for j in user_idx])
+                worst = max(worst, r)
+                if r >= 1.0:
+                    breach = {"signal": user_funnels[i], "time": t}
+                    status, t_event, step_index = BREACH, t, i + 1
                     break
             if not math.isfinite(c[0]):
                 status, t_event = NONFINITE, t
