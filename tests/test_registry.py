@@ -114,6 +114,14 @@ def test_gain_and_statespace_respect_the_force_limit(controller, sampled):
     assert ppfctl.closed_loop(controller, scn).params["controller.u_max"] == 10.0
 
 
+def test_a_failing_users_run_without_funnels_is_reported():
+    """A destabilising gain (no funnel signals) ends with the integrator's
+    report, not an error from looking up a funnel it does not have."""
+    r = ppfctl.simulate("bump", ([[-1e9, 0.0]], ("x1", "x2")), duration=1.0)
+    assert not r.completed and r.funnel_breach is None
+    assert r.message.startswith("integration failed at t = ")
+
+
 def test_users_controller_in_a_sampled_run():
     r = ppfctl.simulate("bump", FILTERED, duration=0.2, overrides={"actuator.period": 1e-3})
     assert r.completed and r.stats["samples"] == 201
